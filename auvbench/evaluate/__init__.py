@@ -1,0 +1,21 @@
+"""Evaluation of agents on auvbench scenarios (issue 4, SPEC §7): ``python -m auvbench.evaluate``.
+
+* :func:`evaluate_policy` scores any ``obs -> action`` callable on a scenario;
+* :func:`load_agent` loads an SB3 agent zip without unpickling it (``loading``);
+* :func:`build_result` turns evaluations and Monitor logs into the result JSON (``result``);
+* ``plots`` draws the paper's figures from a result (needs the ``plot`` extra).
+"""
+
+from auvbench.evaluate.loading import AgentLoadError, LoadedAgent, load_agent
+from auvbench.evaluate.result import build_result, write_result
+from auvbench.evaluate.rollout import AgentEvaluation, evaluate_policy
+
+__all__ = [
+    "AgentEvaluation",
+    "AgentLoadError",
+    "LoadedAgent",
+    "build_result",
+    "evaluate_policy",
+    "load_agent",
+    "write_result",
+]

@@ -1,0 +1,424 @@
+"""Safe loading of Stable-Baselines3 agent zips (issue 4, SPEC §9: submitted agents are untrusted).
+
+SB3's ``load`` unpickles the ``:serialized:`` fields of the zip's ``data`` member with cloudpickle,
+so a crafted ``agent.zip`` runs arbitrary code. This module never unpickles anything:
+
+* the ``data`` member is parsed with ``json``; every ``:serialized:`` payload is left undecoded. Only
+  the plain JSON fields and the plain-text companions SB3 writes next to each payload (``_shape``,
+  ``low``, ``high`` of the spaces, the first-level items of a pickled ``policy_kwargs``, the
+  ``__init__`` repr of a pickled class) are read;
+* ``policy.pth`` goes through ``torch.load(..., weights_only=True)``, which only builds tensors and
+  plain containers and refuses any other pickle global;
+* the network is rebuilt from an allow-list: the SAC actor of ``MlpPolicy`` (deterministic action
+  ``tanh(mu)``, rescaled to the action space as SB3 does) and the PPO ``MlpPolicy`` (the Gaussian
+  mean, clipped to the action space). Layer sizes come from the tensor shapes, the activation from
+  ``policy_kwargs`` (allow-listed by name) or the algorithm's default.
+
+The algorithm is inferred from the state-dict keys (``actor.mu.weight`` is SAC's actor head,
+``action_net.weight`` with ``mlp_extractor.policy_net.*`` PPO's) and cross-checked against keys that
+only that algorithm saves in ``data`` (SAC: ``ent_coef``, ``target_entropy``; PPO: ``clip_range``,
+``n_epochs``). A SAC variant is named by its replay buffer class (``SAC_VARIANT_BUFFERS``).
+
+Anything that does not fit raises :class:`AgentLoadError` saying which member or field and why.
+``trust=True`` uses SB3's own ``load`` instead, for a user's own files.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import io
+import json
+import re
+import zipfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+ALGO_FAMILIES = {"ppo": "ppo", "sac": "sac", "sac-per": "sac", "sac-ere": "sac"}
+"""Accepted ``--algo`` names and the policy family each one loads as."""
+
+SAC_VARIANT_BUFFERS = {"PrioritizedReplayBuffer": "sac-per", "EREReplayBuffer": "sac-ere"}
+"""Replay buffer class names (read from the zip's ``replay_buffer_class`` repr) that name a SAC variant."""
+
+MAX_DATA_BYTES = 16 * 2**20
+MAX_POLICY_BYTES = 512 * 2**20
+"""Size limits of the ``data`` and ``policy.pth`` members, checked before they are read."""
+
+_ACTIVATIONS = {
+    "ReLU": "ReLU",
+    "Tanh": "Tanh",
+    "ELU": "ELU",
+    "LeakyReLU": "LeakyReLU",
+    "SiLU": "SiLU",
+    "GELU": "GELU",
+}
+_DEFAULT_ACTIVATION = {"sac": "ReLU", "ppo": "Tanh"}
+_FLATTEN_EXTRACTOR = "<class 'stable_baselines3.common.torch_layers.FlattenExtractor'>"
+# policy_kwargs that do not change the deterministic forward pass of an MLP policy.
+_INERT_POLICY_KWARGS = {
+    "log_std_init",
+    "ortho_init",
+    "optimizer_class",
+    "optimizer_kwargs",
+    "n_critics",
+    "share_features_extractor",
+    "normalize_images",
+    "full_std",
+    "use_expln",
+    "clip_mean",
+}
+_DATA_KEYS = {"sac": ("ent_coef", "target_entropy"), "ppo": ("clip_range", "n_epochs")}
+
+
+class AgentLoadError(ValueError):
+    """The agent zip was refused; the message says which part and why."""
+
+
+@dataclass(frozen=True)
+class LoadedAgent:
+    """An agent ready to act.
+
+    Attributes:
+        path: the zip it came from.
+        sha256: hex digest of the zip file.
+        algo: ``ppo``, ``sac`` or a SAC variant (``ALGO_FAMILIES``).
+        policy: deterministic ``obs -> action``; also accepts a batch ``(B, *obs_shape)``.
+    """
+
+    path: str
+    sha256: str
+    algo: str
+    policy: Callable[[np.ndarray], np.ndarray]
+
+
+def sha256_file(path: str | Path) -> str:
+    """Hex sha256 of a file, read in chunks."""
+    digest = hashlib.sha256()
+    with Path(path).open("rb") as handle:
+        for chunk in iter(lambda: handle.read(2**20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def _read_member(archive: zipfile.ZipFile, name: str, limit: int, path: Path) -> bytes:
+    try:
+        info = archive.getinfo(name)
+    except KeyError:
+        raise AgentLoadError(f"{path}: refused: no '{name}' member, not an SB3 agent zip") from None
+    if info.file_size > limit:
+        raise AgentLoadError(f"{path}: refused: member '{name}' is {info.file_size} bytes, limit {limit}")
+    return archive.read(name)
+
+
+def read_agent_zip(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
+    """The ``data`` JSON and the ``policy.pth`` state dict of an SB3 zip, without unpickling."""
+    import torch
+
+    path = Path(path)
+    try:
+        archive = zipfile.ZipFile(path)
+    except (OSError, zipfile.BadZipFile) as error:
+        raise AgentLoadError(f"{path}: refused: not a readable zip file ({error})") from None
+    with archive:
+        raw_data = _read_member(archive, "data", MAX_DATA_BYTES, path)
+        raw_policy = _read_member(archive, "policy.pth", MAX_POLICY_BYTES, path)
+    try:
+        data = json.loads(raw_data)
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise AgentLoadError(f"{path}: refused: member 'data' is not JSON ({error})") from None
+    if not isinstance(data, dict):
+        raise AgentLoadError(f"{path}: refused: member 'data' must be a JSON object")
+    try:
+        state = torch.load(io.BytesIO(raw_policy), map_location="cpu", weights_only=True)
+    except Exception as error:  # torch raises UnpicklingError, RuntimeError, EOFError, ...
+        first_line = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
+        raise AgentLoadError(
+            f"{path}: refused: 'policy.pth' is not a plain tensor state dict; "
+            f"torch.load(weights_only=True) rejected it: {first_line}"
+        ) from None
+    if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
+        raise AgentLoadError(f"{path}: refused: 'policy.pth' must map parameter names to tensors")
+    return data, state
+
+
+def _family_from_state(state: dict[str, Any], path: Path) -> str:
+    if "actor.mu.weight" in state:
+        return "sac"
+    if "action_net.weight" in state and "mlp_extractor.policy_net.0.weight" in state:
+        return "ppo"
+    raise AgentLoadError(
+        f"{path}: refused: 'policy.pth' is neither an SB3 SAC MlpPolicy (actor.mu.weight) nor a "
+        "PPO MlpPolicy (action_net.weight, mlp_extractor.policy_net.*)"
+    )
+
+
+def _class_name(field: Any) -> str | None:
+    """The class name SB3 leaves readable next to a pickled class (``<function Name.__init__ ...>``)."""
+    if not isinstance(field, dict):
+        return None
+    match = re.match(r"<function (\w+)\.__init__", str(field.get("__init__", "")))
+    return match.group(1) if match else None
+
+
+def infer_algo(data: dict[str, Any], state: dict[str, Any], path: str | Path = "agent.zip") -> str:
+    """``ppo``, ``sac`` or a SAC variant, from the zip's state-dict keys and data keys (no unpickling)."""
+    path = Path(path)
+    family = _family_from_state(state, path)
+    missing = [key for key in _DATA_KEYS[family] if key not in data]
+    if missing:
+        raise AgentLoadError(
+            f"{path}: refused: the weights are a {family.upper()} policy but 'data' lacks {missing}; "
+            f"only SB3 {family.upper()} zips are accepted"
+        )
+    if family == "sac":
+        return SAC_VARIANT_BUFFERS.get(_class_name(data.get("replay_buffer_class")) or "", "sac")
+    return family
+
+
+def _space_field(data: dict[str, Any], name: str, path: Path) -> dict[str, Any]:
+    field = data.get(name)
+    if not isinstance(field, dict) or "_shape" not in field:
+        raise AgentLoadError(f"{path}: refused: 'data' has no readable {name} (_shape)")
+    return field
+
+
+def _parse_bounds(text: Any) -> np.ndarray | None:
+    """Numbers of a numpy array repr such as ``'[-1. -1.]'``; None if it is summarised (``...``)."""
+    if not isinstance(text, str) or "..." in text:
+        return None
+    return np.array(text.replace("[", " ").replace("]", " ").split(), dtype=float)
+
+
+def _check_spaces(
+    data: dict[str, Any], observation_space: spaces.Space, action_space: spaces.Space, path: Path
+) -> None:
+    if not isinstance(action_space, spaces.Box) or not isinstance(observation_space, spaces.Box):
+        raise AgentLoadError(
+            f"{path}: the safe loader supports Box observation and action spaces, the scenario has "
+            f"{observation_space} and {action_space}"
+        )
+    for name, space in (("observation_space", observation_space), ("action_space", action_space)):
+        shape = tuple(_space_field(data, name, path)["_shape"])
+        if shape != space.shape:
+            raise AgentLoadError(
+                f"{path}: refused: the agent's {name} has shape {shape}, the scenario's {space.shape}"
+            )
+    field = _space_field(data, "action_space", path)
+    for bound in ("low", "high"):
+        saved = _parse_bounds(field.get(bound))
+        expected = getattr(action_space, bound).ravel()
+        if saved is not None and (saved.shape != expected.shape or not np.allclose(saved, expected)):
+            raise AgentLoadError(
+                f"{path}: refused: the agent's action_space.{bound} is {field.get(bound)}, "
+                f"the scenario's {getattr(action_space, bound)}"
+            )
+
+
+def _policy_kwargs(data: dict[str, Any], family: str, path: Path) -> tuple[str, Any]:
+    """The activation name and ``net_arch`` of ``policy_kwargs``, refusing what the allow-list lacks."""
+    if data.get("use_sde"):
+        raise AgentLoadError(f"{path}: refused: use_sde=True (gSDE) is not supported by the safe loader")
+    kwargs = data.get("policy_kwargs") or {}
+    if not isinstance(kwargs, dict):
+        raise AgentLoadError(f"{path}: refused: policy_kwargs must be a JSON object, got {kwargs!r}")
+    activation = _DEFAULT_ACTIVATION[family]
+    net_arch = None
+    for key, value in kwargs.items():
+        if key in (":type:", ":serialized:") or key in _INERT_POLICY_KWARGS:
+            continue
+        if key == "net_arch":
+            net_arch = value
+        elif key == "activation_fn":
+            match = re.fullmatch(r"<class 'torch\.nn\.modules\.activation\.(\w+)'>", str(value))
+            if not match or match.group(1) not in _ACTIVATIONS:
+                raise AgentLoadError(
+                    f"{path}: refused: policy_kwargs.activation_fn {value!r} is not one of "
+                    f"torch.nn.{sorted(_ACTIVATIONS)}"
+                )
+            activation = _ACTIVATIONS[match.group(1)]
+        elif key in ("use_sde", "squash_output"):
+            if value:
+                raise AgentLoadError(f"{path}: refused: policy_kwargs.{key}=True is not supported")
+        elif key == "features_extractor_class":
+            if value != _FLATTEN_EXTRACTOR:
+                raise AgentLoadError(
+                    f"{path}: refused: policy_kwargs.features_extractor_class {value!r}; only "
+                    "FlattenExtractor (MlpPolicy) is allowed"
+                )
+        elif key == "features_extractor_kwargs":
+            if value:
+                raise AgentLoadError(
+                    f"{path}: refused: policy_kwargs.features_extractor_kwargs must be empty"
+                )
+        else:
+            raise AgentLoadError(f"{path}: refused: policy_kwargs.{key} is not on the allow-list")
+    return activation, net_arch
+
+
+def _mlp_layers(state: dict[str, Any], prefix: str, path: Path) -> list[tuple[Any, Any]]:
+    """(weight, bias) of ``prefix.0``, ``prefix.2``, ... (Linear layers with activations between)."""
+    layers = []
+    while f"{prefix}.{2 * len(layers)}.weight" in state:
+        index = 2 * len(layers)
+        bias = state.get(f"{prefix}.{index}.bias")
+        if bias is None:
+            raise AgentLoadError(f"{path}: refused: '{prefix}.{index}.bias' is missing")
+        layers.append((state[f"{prefix}.{index}.weight"], bias))
+    return layers
+
+
+def _check_keys(state: dict[str, Any], prefix: str, used: set[str], ignored: set[str], path: Path) -> None:
+    unknown = sorted(k for k in state if k.startswith(prefix) and k not in used | ignored)
+    if unknown:
+        raise AgentLoadError(
+            f"{path}: refused: unexpected parameters {unknown[:3]} in the policy: not an MlpPolicy"
+        )
+
+
+def _build_network(layers: list[tuple[Any, Any]], activation: str, path: Path) -> Any:
+    """An ``nn.Sequential`` of Linear layers with ``activation`` after every layer but the head."""
+    from torch import nn
+
+    modules: list[nn.Module] = []
+    for i, (weight, bias) in enumerate(layers):
+        if weight.ndim != 2 or bias.shape != weight.shape[:1]:
+            raise AgentLoadError(
+                f"{path}: refused: layer {i} has weight {tuple(weight.shape)}, bias {tuple(bias.shape)}"
+            )
+        if i and weight.shape[1] != layers[i - 1][0].shape[0]:
+            raise AgentLoadError(f"{path}: refused: layer {i} input size does not match layer {i - 1}")
+        linear = nn.Linear(weight.shape[1], weight.shape[0])
+        linear.weight.data.copy_(weight)
+        linear.bias.data.copy_(bias)
+        modules.append(linear)
+        if i < len(layers) - 1:
+            modules.append(getattr(nn, activation)())
+    return nn.Sequential(*modules).eval()
+
+
+def _check_net_arch(net_arch: Any, family: str, hidden: list[int], path: Path) -> None:
+    if net_arch is None:
+        return
+    expected = net_arch.get("pi") if isinstance(net_arch, dict) else net_arch
+    if list(expected) != hidden:
+        raise AgentLoadError(
+            f"{path}: refused: policy_kwargs.net_arch {net_arch} does not match the {family.upper()} "
+            f"weights' hidden sizes {hidden}"
+        )
+
+
+class SafePolicy:
+    """A rebuilt SB3 MlpPolicy actor giving exactly ``model.predict(obs, deterministic=True)``."""
+
+    def __init__(self, network: Any, family: str, observation_space: spaces.Box, action_space: spaces.Box):
+        self.network = network
+        self.family = family
+        self.observation_shape = observation_space.shape
+        self.action_space = action_space
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray:
+        """Deterministic action for one observation, or a batch of them (leading batch axis)."""
+        import torch
+
+        obs = np.asarray(observation)
+        single = obs.shape == self.observation_shape
+        batch = obs.reshape((-1, *self.observation_shape))
+        with torch.no_grad():
+            out = self.network(torch.as_tensor(batch).float())
+            if self.family == "sac":
+                out = torch.tanh(out)
+        actions = out.cpu().numpy().reshape((-1, *self.action_space.shape))
+        low, high = self.action_space.low, self.action_space.high
+        # the same expressions as SB3's BasePolicy.predict / unscale_action, so results match bit for bit
+        actions = (
+            low + (0.5 * (actions + 1.0) * (high - low))
+            if self.family == "sac"
+            else np.clip(actions, low, high)
+        )
+        return actions.squeeze(axis=0) if single else actions
+
+
+def build_safe_policy(
+    data: dict[str, Any],
+    state: dict[str, Any],
+    family: str,
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    path: str | Path = "agent.zip",
+) -> SafePolicy:
+    """Rebuild the allow-listed deterministic actor of an SB3 zip from its JSON and weights."""
+    path = Path(path)
+    _check_spaces(data, observation_space, action_space, path)
+    activation, net_arch = _policy_kwargs(data, family, path)
+    if family == "sac":
+        hidden_prefix, head = "actor.latent_pi", "actor.mu"
+    else:
+        hidden_prefix, head = "mlp_extractor.policy_net", "action_net"
+    layers = _mlp_layers(state, hidden_prefix, path)
+    used = {f"{hidden_prefix}.{2 * i}.{p}" for i in range(len(layers)) for p in ("weight", "bias")}
+    used |= {f"{head}.weight", f"{head}.bias"}
+    if family == "sac":
+        _check_keys(state, "actor.", used, {"actor.log_std.weight", "actor.log_std.bias"}, path)
+    else:
+        ignored = {k for k in state if k.startswith(("mlp_extractor.value_net.", "value_net."))} | {"log_std"}
+        _check_keys(state, "", used, ignored, path)
+    _check_net_arch(net_arch, family, [int(w.shape[0]) for w, _ in layers], path)
+    if f"{head}.bias" not in state:
+        raise AgentLoadError(f"{path}: refused: '{head}.bias' is missing")
+    network = _build_network([*layers, (state[f"{head}.weight"], state[f"{head}.bias"])], activation, path)
+    if network[0].in_features != int(np.prod(observation_space.shape)):
+        raise AgentLoadError(
+            f"{path}: refused: the first layer takes {network[0].in_features} inputs, the observation has "
+            f"{int(np.prod(observation_space.shape))}"
+        )
+    if network[-1].out_features != int(np.prod(action_space.shape)):
+        raise AgentLoadError(f"{path}: refused: the policy head gives {network[-1].out_features} actions")
+    return SafePolicy(network, family, observation_space, action_space)
+
+
+def _trusted_policy(path: Path, family: str) -> Callable[[np.ndarray], np.ndarray]:
+    """SB3's own ``load`` (unpickles the zip: only for the user's own files)."""
+    from stable_baselines3 import PPO, SAC
+
+    model = (SAC if family == "sac" else PPO).load(path, device="cpu")
+    return lambda obs: model.predict(obs, deterministic=True)[0]
+
+
+def load_agent(
+    path: str | Path,
+    observation_space: spaces.Space,
+    action_space: spaces.Space,
+    *,
+    algo: str | None = None,
+    trust: bool = False,
+) -> LoadedAgent:
+    """Load an SB3 agent zip as a deterministic policy for a scenario's spaces.
+
+    Args:
+        path: the agent zip.
+        observation_space, action_space: the scenario's spaces; the agent's must match.
+        algo: the expected algorithm (``ALGO_FAMILIES``); inferred from the zip when None.
+        trust: use SB3's ``load`` (unpickles: only for files you trust).
+
+    Raises:
+        AgentLoadError: the zip was refused; the message says why.
+    """
+    path = Path(path)
+    if algo is not None and algo not in ALGO_FAMILIES:
+        raise AgentLoadError(f"algo must be one of {sorted(ALGO_FAMILIES)}, got {algo!r}")
+    data, state = read_agent_zip(path)
+    inferred = infer_algo(data, state, path)
+    if algo is not None and ALGO_FAMILIES[algo] != ALGO_FAMILIES[inferred]:
+        raise AgentLoadError(
+            f"{path}: --algo {algo} but the zip holds a {ALGO_FAMILIES[inferred].upper()} policy"
+        )
+    name = algo or inferred
+    if trust:
+        policy = _trusted_policy(path, ALGO_FAMILIES[name])
+    else:
+        policy = build_safe_policy(data, state, ALGO_FAMILIES[name], observation_space, action_space, path)
+    return LoadedAgent(str(path), sha256_file(path), name, policy)
