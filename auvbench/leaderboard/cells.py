@@ -1,0 +1,147 @@
+"""The leaderboard's columns: one definition of each cell's text and sort key, shared by the README table
+and the web page so the two cannot disagree.
+
+Cell text is plain (unescaped); each renderer escapes it for its own format. Sort keys are numbers or
+strings; ``None`` sorts last whatever the direction.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+Entry = Mapping[str, Any]
+SortKey = float | str | None
+DASH = "—"
+
+
+@dataclass(frozen=True)
+class Column:
+    """A leaderboard column: ``key`` (an identifier), ``header``, ``text(entry)``, ``sort(entry)``, and
+    ``title``, the header's tooltip saying what the number is and which direction is better."""
+
+    key: str
+    header: str
+    text: Callable[[Entry], str]
+    sort: Callable[[Entry], SortKey]
+    title: str
+
+
+def number(value: float | None, digits: int = 2) -> str:
+    """``value`` with ``digits`` decimals, or a dash for null."""
+    return DASH if value is None else f"{value:.{digits}f}"
+
+
+def interval(block: Mapping[str, Any], digits: int = 2) -> str:
+    """``value [low, high]``: an IQM with its 95% bootstrap confidence interval."""
+    low, high = block["ci95"]
+    return f"{block['value']:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
+
+
+def min_distance_text(entry: Entry) -> str:
+    """The ranking distance, followed by the per-obstacle means when there are several obstacles."""
+    metrics = entry["metrics"]
+    per_obstacle = metrics["mean_min_distance"]
+    text = number(metrics["min_distance"])
+    if isinstance(per_obstacle, list) and len(per_obstacle) > 1:
+        text += " (" + ", ".join(number(value) for value in per_obstacle) + ")"
+    return text
+
+
+def protocol_text(entry: Entry) -> str:
+    """``paper (500 episodes)`` or ``budget: ...`` with the declared episodes and/or timesteps."""
+    protocol = entry["protocol"]
+    if protocol["name"] == "paper-500-episodes":
+        return "paper (500 episodes)"
+    parts = []
+    if protocol["episodes"] is not None:
+        parts.append(f"{protocol['episodes']} episodes")
+    if protocol["timesteps"] is not None:
+        parts.append(f"{protocol['timesteps']} steps")
+    return "budget: " + ", ".join(parts)
+
+
+def _steps(entry: Entry) -> float | None:
+    return entry["metrics"]["median_steps_to_convergence"]
+
+
+COLUMNS: tuple[Column, ...] = (
+    Column(
+        "rank",
+        "Rank",
+        lambda e: DASH if e["rank"] is None else str(e["rank"]),
+        lambda e: e["rank"],
+        "Rank within the scenario: success count (more is better), then minimum distance (larger is "
+        "better), then steps to convergence (fewer is better)",
+    ),
+    Column(
+        "method",
+        "Method",
+        lambda e: e["method"]["name"],
+        lambda e: e["method"]["name"].lower(),
+        "Method name as submitted",
+    ),
+    Column(
+        "scenario",
+        "Scenario",
+        lambda e: e["scenario"]["id"],
+        lambda e: e["scenario"]["id"],
+        "Registered scenario id and version",
+    ),
+    Column(
+        "success",
+        "Success",
+        lambda e: f"{e['metrics']['success_count']}/{e['metrics']['n_runs']}",
+        lambda e: e["metrics"]["success_count"],
+        "Runs whose final deterministic policy succeeds, of the runs submitted (more is better)",
+    ),
+    Column(
+        "min_distance",
+        "Min. distance (m)",
+        min_distance_text,
+        lambda e: e["metrics"]["min_distance"],
+        "Mean over runs of the minimum centre distance to the closest obstacle, m (larger is safer, "
+        "better); per-obstacle means in parentheses",
+    ),
+    Column(
+        "steps",
+        "Steps to convergence",
+        lambda e: number(_steps(e), 0),
+        _steps,
+        "Median over runs of the training steps before the success rate settles (fewer is better; "
+        "a dash: never converged)",
+    ),
+    Column(
+        "iqm_success",
+        "IQM final success [95% CI]",
+        lambda e: interval(e["metrics"]["iqm_final_success"]),
+        lambda e: e["metrics"]["iqm_final_success"]["value"],
+        "Interquartile mean of final success over runs, stratified bootstrap 95% CI",
+    ),
+    Column(
+        "iqm_return",
+        "IQM return [95% CI]",
+        lambda e: interval(e["metrics"]["iqm_return"]),
+        lambda e: e["metrics"]["iqm_return"]["value"],
+        "Interquartile mean of the evaluation return over runs, stratified bootstrap 95% CI",
+    ),
+    Column(
+        "protocol", "Protocol", protocol_text, protocol_text, "Training protocol: the paper's or a budget"
+    ),
+    Column(
+        "verified",
+        "Verified",
+        lambda e: "yes" if e["verified"] else "no",
+        lambda e: int(e["verified"]),
+        "CI re-evaluated the submitted agents and logs and got the claimed numbers",
+    ),
+    Column(
+        "submitter",
+        "Submitter",
+        lambda e: e["submitter"]["name"],
+        lambda e: e["submitter"]["name"].lower(),
+        "Who submitted the entry",
+    ),
+    Column("date", "Date", lambda e: e["date"], lambda e: e["date"], "Submission date"),
+)

@@ -1,0 +1,53 @@
+"""The Markdown tables of ``leaderboard/README.md``: one per scenario at its current version, then the
+retired entries (SPEC §9). Cells come from :mod:`auvbench.leaderboard.cells`.
+
+Submitted text is untrusted: every cell is HTML-escaped and ``|`` and newlines are neutralised, so an entry
+cannot break the table or inject markup.
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from auvbench.leaderboard.cells import COLUMNS, Column
+
+SCENARIO_COLUMNS = tuple(column for column in COLUMNS if column.key != "scenario")
+RETIRED_COLUMNS = tuple(column for column in COLUMNS if column.key != "rank")
+EMPTY = "No submissions yet: see [CONTRIBUTING.md](../CONTRIBUTING.md) to add the first one."
+
+
+def escape_cell(text: str) -> str:
+    """Markdown-table-safe, HTML-escaped text on one line."""
+    return html.escape(" ".join(text.split()), quote=False).replace("|", "\\|")
+
+
+def markdown_table(entries: Sequence[Mapping[str, Any]], columns: Sequence[Column]) -> str:
+    """A GitHub-flavoured Markdown table, one row per entry in the given order."""
+    lines = [
+        "| " + " | ".join(column.header for column in columns) + " |",
+        "|" + "|".join(" --- " for _ in columns) + "|",
+    ]
+    lines += [
+        "| " + " | ".join(escape_cell(column.text(entry)) for column in columns) + " |" for entry in entries
+    ]
+    return "\n".join(lines)
+
+
+def render_tables(entries: Sequence[Mapping[str, Any]]) -> str:
+    """The generated README part: a section per current scenario id, then the retired entries."""
+    if not entries:
+        return EMPTY + "\n"
+    current = [entry for entry in entries if not entry["retired"]]
+    retired = [entry for entry in entries if entry["retired"]]
+    sections = []
+    for scenario_id in dict.fromkeys(entry["scenario"]["id"] for entry in current):
+        rows = [entry for entry in current if entry["scenario"]["id"] == scenario_id]
+        sections.append(f"### `{scenario_id}`\n\n" + markdown_table(rows, SCENARIO_COLUMNS))
+    if retired:
+        sections.append(
+            "### Retired entries\n\nEvaluated on an older scenario version; not ranked.\n\n"
+            + markdown_table(retired, RETIRED_COLUMNS)
+        )
+    return "\n\n".join(sections) + "\n"

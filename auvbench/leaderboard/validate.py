@@ -1,0 +1,282 @@
+"""``validate``: a submission is well formed, its files are the ones it names, its numbers agree (SPEC §9).
+
+A submission is untrusted input. It is parsed with :mod:`json` only (no NaN or Infinity, no duplicate keys,
+bounded size), checked with the JSON Schema of :mod:`auvbench.leaderboard.schema`, and nothing in it is ever
+executed or unpickled. Every path it names must be relative to the repository root and stay inside it.
+
+Each problem is one line ``<json path>: <what is wrong, with the value>``; :class:`InvalidSubmissionError`
+carries them all, so a contributor sees every problem in one run.
+"""
+
+from __future__ import annotations
+
+import datetime
+import hashlib
+import json
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path, PurePosixPath
+from typing import Any
+
+from auvbench.leaderboard.schema import load_schema, result_schema, schema_problems
+
+MAX_JSON_BYTES = 20_000_000
+GYM_ID = re.compile(r"^(?:auvbench/)?(?P<name>[A-Za-z0-9_]+)-v(?P<version>[0-9]+)$")
+"""A versioned scenario id: ``auvbench/SingleObstacle-v0`` or ``SingleObstacle-v0``."""
+
+
+class InvalidSubmissionError(ValueError):
+    """A submission failed validation; ``problems`` holds one line per failure."""
+
+    def __init__(self, source: str, problems: list[str]) -> None:
+        super().__init__(f"{source}: " + f"\n{source}: ".join(problems))
+        self.source = source
+        self.problems = problems
+
+
+@dataclass(frozen=True)
+class ValidSubmission:
+    """A submission that passed every check.
+
+    ``rel_path`` is the submission file relative to the root (POSIX), ``data`` the parsed file,
+    ``result`` the evaluator's result block (embedded or loaded from ``result_file``),
+    ``scenario_name`` the registry name and ``current_version`` the version registered now.
+    """
+
+    rel_path: str
+    sha256: str
+    data: dict[str, Any]
+    result: dict[str, Any]
+    scenario_name: str
+    current_version: int
+
+    @property
+    def retired(self) -> bool:
+        """The scenario was bumped past the version this entry was evaluated on."""
+        return self.result["scenario"]["version"] < self.current_version
+
+
+def sha256_file(path: Path) -> str:
+    """Hex sha256 of a file's bytes."""
+    digest = hashlib.sha256()
+    with path.open("rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _reject_constant(name: str) -> Any:
+    raise ValueError(f"{name} is not valid JSON")
+
+
+def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    keys = [key for key, _ in pairs]
+    duplicates = sorted({key for key in keys if keys.count(key) > 1})
+    if duplicates:
+        raise ValueError(f"duplicate key(s) {', '.join(map(repr, duplicates))}")
+    return dict(pairs)
+
+
+def load_json(path: Path) -> Any:
+    """Parse an untrusted JSON file strictly: size-bounded, no NaN/Infinity, no duplicate keys.
+
+    Raises ValueError with a one-line reason.
+    """
+    size = path.stat().st_size
+    if size > MAX_JSON_BYTES:
+        raise ValueError(f"file is {size} bytes, more than the {MAX_JSON_BYTES} allowed")
+    try:
+        return json.loads(
+            path.read_bytes().decode("utf-8"),
+            parse_constant=_reject_constant,
+            object_pairs_hook=_no_duplicate_keys,
+        )
+    except UnicodeDecodeError as error:
+        raise ValueError(f"not UTF-8 text ({error.reason} at byte {error.start})") from None
+    except json.JSONDecodeError as error:
+        raise ValueError(f"not valid JSON: {error.msg} at line {error.lineno} column {error.colno}") from None
+
+
+def resolve_inside(root: Path, rel: str) -> Path:
+    """The file that ``rel`` names under ``root``; ValueError if it is absolute, uses ``..`` or escapes."""
+    pure = PurePosixPath(rel)
+    if "\\" in rel or pure.is_absolute() or re.match(r"^[A-Za-z]:", rel):
+        raise ValueError(f"path {rel!r} must be relative to the repository root, POSIX style")
+    if any(part in ("..", ".") for part in rel.split("/")) or "" in rel.split("/"):
+        raise ValueError(f"path {rel!r} must not contain '..', '.' or empty components")
+    base = root.resolve()
+    target = (base / pure).resolve()
+    if not target.is_relative_to(base):
+        raise ValueError(f"path {rel!r} leaves the repository (through a symbolic link)")
+    return target
+
+
+def registered_versions() -> dict[str, int]:
+    """Scenario name -> the version registered now, from :mod:`auvbench.scenarios`."""
+    from auvbench import scenarios
+
+    registered = [scenarios.get(name) for name in scenarios.names()]
+    return {scenario.name: scenario.version for scenario in registered}
+
+
+def scenario_name(scenario: Mapping[str, Any]) -> str:
+    """The registry name of a result's ``scenario`` block, whose ``id`` is a bare, versioned or gym id."""
+    match = GYM_ID.match(scenario["id"])
+    return match["name"] if match else scenario["id"]
+
+
+def gym_id(name: str, version: int) -> str:
+    """The Gymnasium id of a scenario at a version, ``auvbench/<Name>-v<version>``."""
+    return f"auvbench/{name}-v{version}"
+
+
+def _check_file(root: Path, entry: Mapping[str, Any], where: str, problems: list[str]) -> Path | None:
+    try:
+        path = resolve_inside(root, entry["path"])
+    except ValueError as error:
+        problems.append(f"{where}.path: {error}")
+        return None
+    if not path.is_file():
+        problems.append(f"{where}.path: no file {entry['path']!r} in the repository")
+        return None
+    actual = sha256_file(path)
+    if actual != entry["sha256"]:
+        problems.append(
+            f"{where}.sha256: {entry['path']!r} has sha256 {actual}, the submission says {entry['sha256']}"
+        )
+    return path
+
+
+def _check_scenario(scenario: Mapping[str, Any], where: str, registry: Mapping[str, int]) -> list[str]:
+    problems = []
+    name, version = scenario_name(scenario), scenario["version"]
+    match = GYM_ID.match(scenario["id"])
+    if match and int(match["version"]) != version:
+        problems.append(
+            f"{where}.id: {scenario['id']!r} names version {match['version']}, but version is {version}"
+        )
+    if name not in registry:
+        problems.append(
+            f"{where}.id: {scenario['id']!r} is not a registered scenario "
+            f"(registered: {', '.join(sorted(registry))})"
+        )
+    elif version > registry[name]:
+        problems.append(
+            f"{where}.version: {version} is not registered ({name} is at version {registry[name]})"
+        )
+    return problems
+
+
+def _check_interval(block: Mapping[str, Any], where: str) -> list[str]:
+    low, high = block["ci95"]
+    if not low <= block["value"] <= high:
+        return [f"{where}.ci95: [{low}, {high}] does not contain value {block['value']}"]
+    return []
+
+
+def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where: str) -> list[str]:
+    metrics = result["metrics"]
+    n_runs = metrics["n_runs"]
+    problems = []
+    try:
+        datetime.date.fromisoformat(data["date"])
+    except ValueError:
+        problems.append(f"$.date: {data['date']!r} is not a calendar date (YYYY-MM-DD)")
+    protocol = data["protocol"]
+    if protocol["name"] == "budget" and protocol["episodes"] is None and protocol["timesteps"] is None:
+        problems.append("$.protocol: a budget needs episodes or timesteps (or both), got neither")
+    if metrics["success_count"] > n_runs:
+        problems.append(
+            f"{where}.metrics.success_count: {metrics['success_count']} is more than n_runs = {n_runs}"
+        )
+    for field, label in (("agents", "agents"), ("logs", "Monitor logs"), ("per_agent", "per-agent records")):
+        if len(result[field]) != n_runs:
+            problems.append(
+                f"{where}.metrics.n_runs: {n_runs}, but {where}.{field} has {len(result[field])} {label}"
+            )
+    if len(data["seeds"]) != n_runs:
+        problems.append(
+            f"$.seeds: {len(data['seeds'])} seeds {data['seeds']}, but {where}.metrics.n_runs is {n_runs}"
+        )
+    for field in ("iqm_final_success", "iqm_return"):
+        problems += _check_interval(metrics[field], f"{where}.metrics.{field}")
+    seen: dict[str, int] = {}
+    for index, agent in enumerate(result["agents"]):
+        if agent["sha256"] in seen:
+            problems.append(
+                f"{where}.agents[{index}].sha256: same file as {where}.agents[{seen[agent['sha256']]}]; "
+                "each run needs its own agent"
+            )
+        seen.setdefault(agent["sha256"], index)
+    return problems
+
+
+def _load_result(
+    root: Path, data: Mapping[str, Any], problems: list[str]
+) -> tuple[dict[str, Any] | None, str]:
+    """The result block and the prefix its problems are reported under."""
+    if "result" in data:
+        return data["result"], "$.result"
+    path = _check_file(root, data["result_file"], "$.result_file", problems)
+    if path is None:
+        return None, ""
+    prefix = f"{data['result_file']['path']}: $"
+    try:
+        result = load_json(path)
+    except ValueError as error:
+        problems.append(f"{prefix}: {error}")
+        return None, prefix
+    found = schema_problems(result, result_schema(), prefix=prefix)
+    problems += found
+    return (None if found else result), prefix
+
+
+def validate_submission(path: Path, root: Path, registry: Mapping[str, int] | None = None) -> ValidSubmission:
+    """Check one submission file against SPEC §9; return it parsed or raise :class:`InvalidSubmissionError`.
+
+    ``root`` is the repository root every path in the submission is relative to; ``registry`` maps
+    scenario names to their registered version (default: :func:`registered_versions`).
+    """
+    root = Path(root)
+    try:
+        rel_path = Path(path).resolve().relative_to(root.resolve()).as_posix()
+    except ValueError:
+        raise InvalidSubmissionError(
+            str(path), [f"$: the submission is not inside the repository root {root}"]
+        ) from None
+    try:
+        data = load_json(Path(path))
+    except (OSError, ValueError) as error:
+        raise InvalidSubmissionError(rel_path, [f"$: {error}"]) from None
+    problems = schema_problems(data, load_schema("submission"))
+    if isinstance(data, dict) and ("result" in data) == ("result_file" in data):
+        problems.append(
+            "$: needs exactly one of 'result' (embedded) and 'result_file' (a path with its sha256)"
+        )
+    if problems:
+        raise InvalidSubmissionError(rel_path, problems)
+
+    result, where = _load_result(root, data, problems)
+    for index, figure in enumerate(data.get("figures", [])):
+        _check_file(root, figure, f"$.figures[{index}]", problems)
+    if result is None:
+        raise InvalidSubmissionError(rel_path, problems)
+
+    registry = registered_versions() if registry is None else registry
+    for field in ("agents", "logs"):
+        for index, entry in enumerate(result[field]):
+            _check_file(root, entry, f"{where}.{field}[{index}]", problems)
+    problems += _check_scenario(result["scenario"], f"{where}.scenario", registry)
+    problems += _check_consistency(data, result, where)
+    if problems:
+        raise InvalidSubmissionError(rel_path, problems)
+    name = scenario_name(result["scenario"])
+    return ValidSubmission(
+        rel_path=rel_path,
+        sha256=sha256_file(Path(path)),
+        data=data,
+        result=result,
+        scenario_name=name,
+        current_version=registry[name],
+    )

@@ -1,0 +1,133 @@
+"""``verify``: re-evaluate a submission's agents and Monitor logs and compare with its claims (SPEC §9).
+
+The agents are loaded by the evaluator's safe loader (weights only, into an allow-listed policy; nothing is
+unpickled). Every number under the result's ``metrics`` and ``per_agent`` blocks is compared with the number
+the re-evaluation gives:
+
+- deterministic evaluations (``evaluation.deterministic`` true) must reproduce exactly, up to float rounding:
+  ``|claimed - recomputed| <= 1e-9 * max(1, |claimed|)``;
+- stochastic evaluations within ``max(0.05, 0.05 * |claimed|)`` for every number, counts included.
+
+Integers, booleans, strings, nulls and list lengths must match in both cases. A submission is ``verified``
+only when nothing differs; the file never says so itself.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from auvbench.leaderboard.validate import ValidSubmission
+
+COMPARED_BLOCKS = ("metrics", "per_agent")
+FILE_KEYS = frozenset({"path", "sha256"})
+
+Evaluator = Callable[[Mapping[str, Any], Path], dict[str, Any]]
+
+
+@dataclass(frozen=True)
+class Tolerance:
+    """Numbers agree when ``|claimed - recomputed| <= max(absolute, relative * |claimed|)``."""
+
+    relative: float
+    absolute: float
+
+    def agree(self, claimed: float, recomputed: float) -> bool:
+        return abs(claimed - recomputed) <= max(self.absolute, self.relative * abs(claimed))
+
+    def describe(self) -> str:
+        return f"relative {self.relative:g}, absolute {self.absolute:g}"
+
+
+EXACT = Tolerance(relative=1e-9, absolute=1e-9)
+STOCHASTIC = Tolerance(relative=0.05, absolute=0.05)
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The outcome of :func:`verify_submission`: ``verified`` and one line per differing value."""
+
+    verified: bool
+    differences: tuple[str, ...]
+    tolerance: Tolerance
+
+    def summary(self) -> str:
+        if self.verified:
+            return f"re-evaluated: every metric agrees (tolerance {self.tolerance.describe()})"
+        return "re-evaluation differs: " + "; ".join(self.differences)
+
+
+def tolerance_for(result: Mapping[str, Any]) -> Tolerance:
+    """:data:`EXACT` for a deterministic evaluation, :data:`STOCHASTIC` otherwise."""
+    return EXACT if result["evaluation"]["deterministic"] else STOCHASTIC
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def compare(claimed: Any, recomputed: Any, tolerance: Tolerance, where: str) -> list[str]:
+    """One line per value that differs between ``claimed`` and ``recomputed``, named by its JSON path.
+
+    File references (``path``/``sha256`` keys) are skipped: re-evaluation reads the files from their
+    place in the repository, which validation already matched against their sha256.
+    """
+    if isinstance(claimed, Mapping) and isinstance(recomputed, Mapping):
+        lines = []
+        for key in sorted(set(claimed) | set(recomputed)):
+            if key in FILE_KEYS:
+                continue
+            if key not in recomputed:
+                lines.append(f"{where}.{key}: claimed {claimed[key]!r}, the evaluator gives no such field")
+            elif key not in claimed:
+                lines.append(f"{where}.{key}: missing; re-evaluated {recomputed[key]!r}")
+            else:
+                lines += compare(claimed[key], recomputed[key], tolerance, f"{where}.{key}")
+        return lines
+    if isinstance(claimed, list) and isinstance(recomputed, list):
+        if len(claimed) != len(recomputed):
+            return [f"{where}: claimed {len(claimed)} values, re-evaluated {len(recomputed)}"]
+        lines = []
+        for index, (a, b) in enumerate(zip(claimed, recomputed, strict=True)):
+            lines += compare(a, b, tolerance, f"{where}[{index}]")
+        return lines
+    if _is_number(claimed) and _is_number(recomputed):
+        exact_int = isinstance(claimed, int) and isinstance(recomputed, int) and tolerance is EXACT
+        agree = claimed == recomputed if exact_int else tolerance.agree(claimed, recomputed)
+        if agree and math.isfinite(recomputed):
+            return []
+    elif claimed == recomputed and type(claimed) is type(recomputed):
+        return []
+    return [f"{where}: claimed {claimed!r}, re-evaluated {recomputed!r}"]
+
+
+def verify_submission(submission: ValidSubmission, root: Path, evaluator: Evaluator) -> Verification:
+    """Re-run ``evaluator`` on a validated submission's result block and compare (module docstring).
+
+    ``evaluator(result, root)`` re-evaluates the agents and logs that ``result`` names, with its
+    scenario and evaluation settings, and returns a fresh result block.
+    """
+    claimed = submission.result
+    if submission.retired:
+        return Verification(
+            verified=False,
+            differences=(
+                f"scenario {submission.scenario_name} is now at version {submission.current_version}; "
+                f"entries for version {claimed['scenario']['version']} are retired and not re-evaluated",
+            ),
+            tolerance=tolerance_for(claimed),
+        )
+    recomputed = evaluator(claimed, Path(root))
+    tolerance = tolerance_for(claimed)
+    differences = []
+    for block in COMPARED_BLOCKS:
+        differences += compare(claimed[block], recomputed.get(block), tolerance, block)
+    return Verification(verified=not differences, differences=tuple(differences), tolerance=tolerance)
+
+
+def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
+    """Re-run the evaluator on the agents and logs a result names (placeholder until the evaluator lands)."""
+    raise NotImplementedError("the evaluator (auvbench.evaluate) is not available yet")

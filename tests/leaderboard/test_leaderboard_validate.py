@@ -1,0 +1,244 @@
+"""``validate``: every failure is one line naming the JSON path and the value (SPEC §9)."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import pytest
+from leaderboard_helpers import REGISTRY, save, write_file
+
+from auvbench.leaderboard.__main__ import main
+from auvbench.leaderboard.validate import (
+    InvalidSubmissionError,
+    registered_versions,
+    resolve_inside,
+    validate_submission,
+)
+
+
+def problems_of(path: Path, root: Path, registry=REGISTRY) -> list[str]:
+    with pytest.raises(InvalidSubmissionError) as caught:
+        validate_submission(path, root, registry)
+    return caught.value.problems
+
+
+def test_valid_submission_passes(repo, make_submission):
+    path, data = make_submission()
+    valid = validate_submission(path, repo, REGISTRY)
+    assert valid.rel_path == "leaderboard/submissions/et-sac.json"
+    assert valid.scenario_name == "SingleObstacle"
+    assert not valid.retired
+    assert valid.result == data["result"]
+
+
+def test_registry_comes_from_the_scenarios_package():
+    versions = registered_versions()
+    assert versions["SingleObstacle"] == 0
+    assert {"SingleObstacle", "MultiObstacle", "DynamicObstacle", "RandomStatic", "RandomDynamic"} <= set(
+        versions
+    )
+
+
+def test_referenced_result_file_is_checked_and_loaded(repo, make_submission):
+    def reference(data):
+        result = data.pop("result")
+        data["result_file"] = write_file(
+            repo, "leaderboard/submissions/et-sac/result.json", json.dumps(result).encode()
+        )
+
+    path, _ = make_submission(edit=reference)
+    assert validate_submission(path, repo, REGISTRY).result["metrics"]["success_count"] == 2
+    (repo / "leaderboard/submissions/et-sac/result.json").write_text("{}")
+    lines = problems_of(path, repo)
+    assert lines[0].startswith(
+        "$.result_file.sha256: 'leaderboard/submissions/et-sac/result.json' has sha256"
+    )
+
+
+def test_result_file_content_is_schema_checked(repo, make_submission):
+    def reference(data):
+        result = data.pop("result")
+        result["metrics"]["n_runs"] = "three"
+        data["result_file"] = write_file(repo, "leaderboard/r.json", json.dumps(result).encode())
+
+    path, _ = make_submission(edit=reference)
+    assert problems_of(path, repo) == [
+        "leaderboard/r.json: $.metrics.n_runs: 'three' is not of type 'integer'"
+    ]
+
+
+def test_both_or_neither_result_forms_are_refused(repo, make_submission):
+    path, _ = make_submission(edit=lambda d: d.update(result_file={"path": "x.json", "sha256": "0" * 64}))
+    assert (
+        "$: needs exactly one of 'result' (embedded) and 'result_file' (a path with its sha256)"
+        in problems_of(path, repo)
+    )
+    path, _ = make_submission(edit=lambda d: d.pop("result"))
+    assert problems_of(path, repo) == [
+        "$: needs exactly one of 'result' (embedded) and 'result_file' (a path with its sha256)"
+    ]
+
+
+def test_edited_agent_fails_its_sha256(repo, make_submission):
+    path, data = make_submission()
+    agent = repo / data["result"]["agents"][1]["path"]
+    agent.write_bytes(b"a different agent")
+    [line] = problems_of(path, repo)
+    assert line.startswith(
+        "$.result.agents[1].sha256: 'leaderboard/submissions/et-sac/seed1/agent.zip' has sha256 "
+    )
+    assert line.endswith(f"the submission says {data['result']['agents'][1]['sha256']}")
+
+
+def test_missing_log_is_named(repo, make_submission):
+    path, data = make_submission()
+    (repo / data["result"]["logs"][0]["path"]).unlink()
+    assert problems_of(path, repo) == [
+        "$.result.logs[0].path: no file 'leaderboard/submissions/et-sac/seed0/monitor.csv' in the repository"
+    ]
+
+
+@pytest.mark.parametrize(
+    ("bad_path", "expected"),
+    [
+        (
+            "leaderboard/../../outside.zip",
+            "$.result.agents[0].path: path 'leaderboard/../../outside.zip' must not "
+            "contain '..', '.' or empty components",
+        ),
+        ("/etc/passwd", "$.result.agents[0].path: '/etc/passwd' does not match"),
+        ("C:\\agents\\a.zip", "$.result.agents[0].path: 'C:\\\\agents\\\\a.zip' does not match"),
+    ],
+)
+def test_paths_must_stay_inside_the_repository(repo, make_submission, bad_path, expected):
+    path, _ = make_submission(edit=lambda d: d["result"]["agents"][0].update(path=bad_path))
+    [line] = problems_of(path, repo)
+    assert line.startswith(expected)
+
+
+def test_symbolic_link_out_of_the_repository_is_refused(repo, make_submission, tmp_path_factory):
+    outside = tmp_path_factory.mktemp("outside") / "agent.zip"
+    outside.write_bytes(b"agent elsewhere")
+    os.symlink(outside, repo / "leaderboard" / "link.zip")
+    path, _ = make_submission(edit=lambda d: d["result"]["agents"][0].update(path="leaderboard/link.zip"))
+    assert problems_of(path, repo) == [
+        "$.result.agents[0].path: path 'leaderboard/link.zip' leaves the repository (through a symbolic link)"
+    ]
+
+
+def test_resolve_inside_accepts_a_plain_relative_path(tmp_path):
+    assert resolve_inside(tmp_path, "a/b.zip") == (tmp_path / "a" / "b.zip").resolve()
+
+
+def test_unregistered_scenario_and_version(repo, make_submission):
+    path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="Maze"))
+    assert problems_of(path, repo) == [
+        "$.result.scenario.id: 'Maze' is not a registered scenario "
+        "(registered: MultiObstacle, SingleObstacle)"
+    ]
+    path, _ = make_submission(
+        edit=lambda d: d["result"]["scenario"].update(id="auvbench/SingleObstacle-v3", version=3)
+    )
+    assert problems_of(path, repo) == [
+        "$.result.scenario.version: 3 is not registered (SingleObstacle is at version 0)"
+    ]
+    path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="auvbench/SingleObstacle-v1"))
+    assert problems_of(path, repo) == [
+        "$.result.scenario.id: 'auvbench/SingleObstacle-v1' names version 1, but version is 0"
+    ]
+
+
+def test_inconsistent_metrics_each_get_a_line(repo, make_submission):
+    path, _ = make_submission(success_count=4, iqm_return={"value": -70.0, "ci95": [-60.0, -40.0]})
+    assert problems_of(path, repo) == [
+        "$.result.metrics.success_count: 4 is more than n_runs = 3",
+        "$.result.metrics.iqm_return.ci95: [-60.0, -40.0] does not contain value -70.0",
+    ]
+
+
+def test_run_counts_must_agree(repo, make_submission):
+    def drop_a_run(data):
+        data["seeds"] = [0, 1]
+        data["result"]["logs"].pop()
+
+    path, _ = make_submission(edit=drop_a_run)
+    assert problems_of(path, repo) == [
+        "$.result.metrics.n_runs: 3, but $.result.logs has 2 Monitor logs",
+        "$.seeds: 2 seeds [0, 1], but $.result.metrics.n_runs is 3",
+    ]
+
+
+def test_the_same_agent_twice_is_refused(repo, make_submission):
+    path, _ = make_submission(edit=lambda d: d["result"]["agents"].__setitem__(2, d["result"]["agents"][0]))
+    assert problems_of(path, repo) == [
+        "$.result.agents[2].sha256: same file as $.result.agents[0]; each run needs its own agent"
+    ]
+
+
+@pytest.mark.parametrize(
+    ("edit", "expected"),
+    [
+        (lambda d: d.pop("method"), "$: 'method' is a required property"),
+        (
+            lambda d: d["result"]["metrics"].update(mean_min_distance=[-1.0]),
+            "$.result.metrics.mean_min_distance[0]: -1.0 is less than the minimum of 0",
+        ),
+        (lambda d: d["protocol"].update(episodes=400), "$.protocol.episodes: 500 was expected"),
+        (
+            lambda d: d["protocol"].update(name="budget", episodes=None),
+            "$.protocol: a budget needs episodes or timesteps (or both), got neither",
+        ),
+        (
+            lambda d: d.update(verified=True),
+            "$: Additional properties are not allowed ('verified' was unexpected)",
+        ),
+        (
+            lambda d: d["links"][0].update(url="javascript:alert(1)"),
+            "$.links[0].url: 'javascript:alert(1)' does not match '^https?://[^\\\\s\"\\'<>]+$'",
+        ),
+        (lambda d: d["method"].update(name="<b>bold</b>"), "$.method.name: '<b>bold</b>' does not match"),
+        (lambda d: d.update(date="2026-02-30"), "$.date: '2026-02-30' is not a calendar date (YYYY-MM-DD)"),
+        (
+            lambda d: d["result"]["auvbench"].update(commit="HEAD"),
+            "$.result.auvbench.commit: 'HEAD' does not match",
+        ),
+    ],
+)
+def test_schema_and_field_errors_name_the_path_and_value(repo, make_submission, edit, expected):
+    path, _ = make_submission(edit=edit)
+    [line] = problems_of(path, repo)
+    assert line.startswith(expected)
+
+
+def test_claimed_verified_flag_is_never_accepted(repo, make_submission):
+    path, _ = make_submission(edit=lambda d: d["result"].update(verified=True))
+    # Extra evaluator fields are allowed, but nothing reads a `verified` from the submission: build sets it.
+    assert validate_submission(path, repo, REGISTRY).data["result"]["verified"] is True
+
+
+@pytest.mark.parametrize(
+    ("text", "expected"),
+    [
+        ('{"a": NaN}', "$: NaN is not valid JSON"),
+        ('{"a": 1, "a": 2}', "$: duplicate key(s) 'a'"),
+        ('{"a": ', "$: not valid JSON: Expecting value at line 1 column 7"),
+        ("[1, 2]", "$: [1, 2] is not of type 'object'"),
+    ],
+)
+def test_untrusted_json_is_parsed_strictly(repo, text, expected):
+    path = save(repo, "broken", None)
+    path.write_text(text)
+    assert problems_of(path, repo)[0] == expected
+
+
+def test_cli_validate_exit_status_and_lines(repo, make_submission, capsys):
+    good, _ = make_submission("Good")
+    bad, _ = make_submission("Bad", success_count=7)
+    assert main(["validate", str(good), "--root", str(repo)]) == 0
+    assert "valid: leaderboard/submissions/good.json (SingleObstacle, 3 runs)" in capsys.readouterr().out
+    assert main(["validate", str(good), str(bad), "--root", str(repo)]) == 1
+    assert capsys.readouterr().err.splitlines() == [
+        "leaderboard/submissions/bad.json: $.result.metrics.success_count: 7 is more than n_runs = 3"
+    ]
