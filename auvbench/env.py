@@ -1,0 +1,245 @@
+"""The Gymnasium environment of auvbench: :class:`AUVEnv`."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+
+from auvbench.dynamics import VehicleModel, get_model
+from auvbench.observations import make_observation
+from auvbench.reward import RewardConfig, reward_terms, total_reward
+from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
+from auvbench.world import World
+
+
+class AUVEnv(gym.Env):
+    """
+    ## Description
+    An autonomous underwater vehicle (the REMUS 100, horizontal plane) cruising at 1.5 m/s from (0, 0) must
+    reach a target circle while avoiding obstacles it only sees within its sensor range. This is the
+    event-triggered reinforcement-learning task of Liu, Ma & Juan (Electronics 2024, 13(11), 2030) with the
+    interpretations of auvbench's SPEC.md. The agent steers the rudder; the propeller keeps its shaft speed.
+
+    ## Action Space
+    `Box(-1, 1, (1,), float32)`: the rudder command as a fraction of `delta_max` (20 deg by default). Positive
+    turns to starboard (heading increases). Finite values outside [-1, 1] are clipped; NaN or inf raise ValueError.
+
+    ## Observation Space
+    `Box(-1, 1, (4 + 2k,), float32)` for the default `observation="et"` (paper Eq. 4-9, `k = obstacle_slots`):
+
+    | index | observation | unit before normalisation | normalised by |
+    |-------|-------------|---------------------------|---------------|
+    | 0 | heading psi (c) | rad | pi |
+    | 1 | desired heading oh toward the target (Eq. 4) | rad | pi |
+    | 2 | target x minus vehicle x | m | arena x extent |
+    | 3 | target y minus vehicle y | m | arena y extent |
+    | 4 + 2j | distance rho_o from the j-th nearest detected obstacle's surface (Eq. 6) | m | sensor range (Eq. 8) |
+    | 5 + 2j | bearing alpha_o of that obstacle, 0 dead ahead (Eq. 7) | rad | pi (Eq. 9) |
+
+    An undetected slot reads (1, 1). `observation="oracle"` sees every obstacle (distances normalised by the
+    arena diagonal); `observation="sonar"` reads `sonar_rays` range-finder beams instead of the slots.
+
+    ## Rewards
+    Eq. 10-16 (SPEC §3): `r_t = -k_t (rho_t / (sqrt(x_max^2 + y_max^2) - phi_t) + |psi - oh| / pi)`;
+    `r_o = -k_o ((1 - rho_bar_o) + (1 - |alpha_bar_o|))` for the nearest detected obstacle, with
+    `k_o = k_o1 + E_r k_o2` (E_r = 1 inside the unsafe circle); events: -5 on entering an unsafe zone, -20 on a
+    collision or on leaving the arena, +15 on reaching the target. Each term is in `info["reward_terms"]`.
+    `reward="plain"` sets `k_o2 = 0`.
+
+    ## Starting State
+    The scenario's start (by default (0, 0), heading 0), surge at cruise speed, sway, yaw rate and rudder zero.
+    Random scenarios draw their layout from the reset seed (training seeds 0-9,999 when no seed is given).
+
+    ## Episode End
+    Terminated on reaching the target (`info["is_success"]`), on a collision (centre distance within the
+    obstacle's collision circle) or on leaving the arena. Truncated by the registration's `max_episode_steps`
+    (300 steps of 0.5 s).
+
+    ## Arguments
+    ```python
+    import gymnasium as gym, auvbench
+    env = gym.make("auvbench/SingleObstacle-v0", render_mode="rgb_array", dynamics="remus100",
+                   observation="et", obstacle_slots=1, reward="et", reward_coefficients=None,
+                   sensor_range=None, current=None, sensor_noise=None, action_delay=None, rudder_failure=None)
+    ```
+    * `scenario`: a registered scenario name (or a :class:`~auvbench.scenarios.Scenario`).
+    * `dynamics`: vehicle model, `"remus100"` (3-DOF, default) or `"nomoto"` (first-order yaw).
+    * `observation`: `"et"`, `"oracle"` or `"sonar"`; `obstacle_slots`: obstacle slots of et/oracle;
+      `sonar_rays`: beams of sonar.
+    * `reward`: `"et"` or `"plain"`; `reward_coefficients`: a dict of :class:`~auvbench.reward.RewardConfig` fields.
+    * `sensor_range` (m beyond the obstacle surface), `current` (`(speed m/s, direction rad)`),
+      `sensor_noise` (`(range std m, bearing std rad)`), `action_delay` (steps), `rudder_failure`
+      (dict of :class:`~auvbench.scenarios.RudderFailure` fields): override the scenario's values.
+
+    ## Version History
+    * v0: initial release (auvbench 0.1.0).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
+
+    def __init__(
+        self,
+        scenario: str | Scenario = "SingleObstacle",
+        *,
+        render_mode: str | None = None,
+        dynamics: str = "remus100",
+        observation: str = "et",
+        obstacle_slots: int | None = None,
+        sonar_rays: int = 16,
+        reward: str = "et",
+        reward_coefficients: dict[str, Any] | None = None,
+        sensor_range: float | None = None,
+        current: tuple[float, float] | None = None,
+        sensor_noise: tuple[float, float] | None = None,
+        action_delay: int | None = None,
+        rudder_failure: dict[str, Any] | None = None,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.scenario = scenario if isinstance(scenario, Scenario) else get(scenario)
+        self.render_mode = render_mode
+        self.model: VehicleModel = get_model(dynamics)
+        self.reward_config = RewardConfig.from_any({**(reward_coefficients or {}), "mode": reward})
+        self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
+        self.layout = self._layout(0)
+        max_obstacles = (
+            self.scenario.random.n_obstacles[1] if self.scenario.random is not None else len(self.layout.obstacles)
+        )
+        self.observation_type = make_observation(
+            observation, obstacle_slots=obstacle_slots, max_obstacles=max_obstacles, sonar_rays=sonar_rays
+        )
+        self.observation_space = self.observation_type.space()
+        self.action_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
+        self.world = World(self.layout, self.model)
+        self.layout_seed = 0
+        self.trail: list[tuple[float, float]] = []
+        self._renderer: Any = None
+
+    def _layout(self, layout_seed: int) -> ScenarioSpec:
+        layout = self.scenario.layout(layout_seed)
+        if not self._overrides:
+            return layout
+        perturbations = dataclasses.replace(layout.perturbations, **self._overrides.get("perturbations", {}))
+        extra = {k: v for k, v in self._overrides.items() if k != "perturbations"}
+        return dataclasses.replace(layout, perturbations=perturbations, **extra)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict]:
+        """Start an episode. Random scenarios take their layout from ``options["layout_seed"]``, else from
+        ``seed``, else from a training seed drawn with the env's generator."""
+        super().reset(seed=seed)
+        if self.scenario.randomised:
+            if options and "layout_seed" in options:
+                self.layout_seed = int(options["layout_seed"])
+            elif seed is not None:
+                self.layout_seed = int(seed)
+            else:
+                self.layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
+            self.layout = self._layout(self.layout_seed)
+        self.world = World(self.layout, self.model)
+        self.trail = [(self.world.vehicle.x, self.world.vehicle.y)]
+        info = self._info({})
+        if self.render_mode == "human":
+            self.render()
+        return self.observation_type.observe(self.world, self.np_random), info
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        command = _rudder_fraction(action)
+        self.world.step(command * self.model.delta_max)
+        events = self.world.events
+        terms = reward_terms(self.reward_config, self.world)
+        terminated = events.collision or events.success or events.out_of_bounds
+        self.trail.append((self.world.vehicle.x, self.world.vehicle.y))
+        info = self._info(terms)
+        if terminated or self.world.steps >= self.layout.max_episode_steps:
+            info["min_distance"] = list(self.world.min_distances)
+            info["min_clearance"] = self.world.min_clearances
+        if self.render_mode == "human":
+            self.render()
+        obs = self.observation_type.observe(self.world, self.np_random)
+        return obs, total_reward(terms), terminated, False, info
+
+    def _info(self, terms: dict[str, float]) -> dict[str, Any]:
+        world = self.world
+        vehicle, events = world.vehicle, world.events
+        sensor_range = self.layout.sensor_range
+        return {
+            "position": (vehicle.x, vehicle.y),
+            "heading": vehicle.psi,
+            "speed": math.hypot(vehicle.u, vehicle.v),
+            "rudder": vehicle.delta,
+            "obstacle_positions": list(world.obstacle_positions),
+            "obstacle_distances": list(events.distances),
+            "detected": [d <= o.radius + sensor_range for d, o in zip(events.distances, self.layout.obstacles)],
+            "in_unsafe_zone": list(events.unsafe),
+            "is_success": events.success and not events.collision,
+            "collision": events.collision,
+            "out_of_bounds": events.out_of_bounds,
+            "unsafe": any(events.unsafe),
+            "reward_terms": terms,
+            "layout_seed": self.layout_seed,
+        }
+
+    def render(self) -> np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human' to make().")
+            return None
+        if self._renderer is None:
+            from auvbench.render import TopDownRenderer
+
+            self._renderer = TopDownRenderer(self.render_mode)
+        return self._renderer.render(self.layout, self.world, self.trail)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+
+def _rudder_fraction(action: Any) -> float:
+    """The action as a float in [-1, 1]; NaN or inf raise ValueError naming the action."""
+    values = np.asarray(action, dtype=np.float64).reshape(-1)
+    if values.shape != (1,):
+        raise ValueError(f"action must hold exactly one rudder command, got shape {np.shape(action)}: {action!r}")
+    value = float(values[0])
+    if not math.isfinite(value):
+        raise ValueError(f"action (rudder command) must be finite, got {action!r}")
+    return -1.0 if value < -1.0 else 1.0 if value > 1.0 else value
+
+
+def _layout_overrides(
+    sensor_range: float | None,
+    current: tuple[float, float] | None,
+    sensor_noise: tuple[float, float] | None,
+    action_delay: int | None,
+    rudder_failure: dict[str, Any] | None,
+) -> dict[str, Any]:
+    """The env kwargs that replace scenario values, validated by constructing their dataclasses."""
+    overrides: dict[str, Any] = {}
+    perturbations: dict[str, Any] = {}
+    if sensor_range is not None:
+        overrides["sensor_range"] = sensor_range
+    if current is not None:
+        speed, direction = _pair("current", current)
+        perturbations["current"] = Current(speed=speed, direction=direction)
+    if sensor_noise is not None:
+        perturbations["range_noise_std"], perturbations["bearing_noise_std"] = _pair("sensor_noise", sensor_noise)
+    if action_delay is not None:
+        perturbations["action_delay"] = action_delay
+    if rudder_failure is not None:
+        perturbations["rudder_failure"] = (
+            rudder_failure if isinstance(rudder_failure, RudderFailure) else RudderFailure(**rudder_failure)
+        )
+    if perturbations:
+        Perturbations(**perturbations)
+        overrides["perturbations"] = perturbations
+    return overrides
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    if not isinstance(value, (tuple, list)) or len(value) != 2:
+        raise ValueError(f"{name} must be a pair of numbers, got {value!r}")
+    return float(value[0]), float(value[1])

@@ -1,0 +1,181 @@
+"""Observation types, chosen by name (SPEC §3): ``et`` (the paper's, default), ``oracle`` and ``sonar``.
+
+Every type starts with the paper's vehicle/target header (Eq. 4): ``[psi/pi, oh/pi, dx/x_span, dy/y_span]``,
+where ``x_span``, ``y_span`` are the arena's extents (interpretation of the paper's "normalised" distances:
+linear, so that the header stays exact, rather than tanh). All values lie in [-1, 1] (clipped).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Protocol
+
+import numpy as np
+from gymnasium import spaces
+
+from auvbench import perception as pc
+from auvbench.world import World
+
+OBSERVATION_MODES = ("et", "oracle", "sonar")
+HEADER_SIZE = 4
+UNDETECTED_SLOT = (1.0, 1.0)  # Eq. 6-9 with E_d = 0: rho_max / rho_max and pi / pi
+
+
+def _clip(value: float) -> float:
+    return -1.0 if value < -1.0 else 1.0 if value > 1.0 else value
+
+
+def header(world: World) -> list[float]:
+    """``[c_bar, oh_bar, dx_bar, dy_bar]``: heading (Eq. 4's c), desired heading oh (Eq. 4), target offset."""
+    vehicle, layout = world.vehicle, world.layout
+    tx, ty = layout.target
+    arena = layout.arena
+    oh = pc.desired_heading(vehicle.x, vehicle.y, tx, ty)
+    return [
+        vehicle.psi / math.pi,
+        oh / math.pi,
+        _clip((tx - vehicle.x) / (arena.x_max - arena.x_min)),
+        _clip((ty - vehicle.y) / (arena.y_max - arena.y_min)),
+    ]
+
+
+def measured_obstacles(world: World, rng: np.random.Generator) -> list[tuple[float, float]]:
+    """Centre distance rho (Eq. 2) and bearing alpha (Eq. 3) of every obstacle, with the sensor noise."""
+    vehicle = world.vehicle
+    perturbations = world.layout.perturbations
+    range_std, bearing_std = perturbations.range_noise_std, perturbations.bearing_noise_std
+    measured = []
+    for px, py in world.obstacle_positions:
+        x_r, y_r = pc.relative_position(px, py, vehicle.x, vehicle.y, vehicle.psi)
+        rho, alpha = pc.relative_distance(x_r, y_r), pc.relative_bearing(x_r, y_r)
+        if range_std:
+            rho = max(0.0, rho + range_std * float(rng.standard_normal()))
+        if bearing_std:
+            alpha = pc.wrap_angle(alpha + bearing_std * float(rng.standard_normal()))
+        measured.append((rho, alpha))
+    return measured
+
+
+class ObservationType(Protocol):
+    """An observation type: its space, and the observation of a world."""
+
+    def space(self) -> spaces.Box: ...
+
+    def observe(self, world: World, rng: np.random.Generator) -> np.ndarray: ...
+
+
+def _box(size: int) -> spaces.Box:
+    return spaces.Box(low=-1.0, high=1.0, shape=(size,), dtype=np.float32)
+
+
+class EventTriggeredObservation:
+    """The paper's state S (Eq. 4-9) with ``slots`` obstacle slots: the nearest detected obstacles by surface
+    distance, sorted; empty slots read as undetected (Eq. 6-7 with E_d = 0). ``slots=1`` is the paper's."""
+
+    def __init__(self, slots: int = 1) -> None:
+        self.slots = slots
+
+    def space(self) -> spaces.Box:
+        return _box(HEADER_SIZE + 2 * self.slots)
+
+    def observe(self, world: World, rng: np.random.Generator) -> np.ndarray:
+        sensor_range = world.layout.sensor_range
+        detected = []
+        for (rho, alpha), obstacle in zip(measured_obstacles(world, rng), world.layout.obstacles):
+            e_d = pc.detection_flag(rho, obstacle.radius, sensor_range)
+            if e_d:
+                rho_o = pc.triggered_distance(e_d, rho, obstacle.radius, sensor_range)
+                alpha_o = pc.triggered_bearing(e_d, alpha)
+                detected.append((pc.normalised_distance(rho_o, sensor_range), pc.normalised_bearing(alpha_o)))
+        return _assemble(header(world), sorted(detected), self.slots)
+
+
+class OracleObservation:
+    """Every obstacle always visible (no E_d): surface distance normalised by the arena diagonal, bearing by pi,
+    the ``slots`` nearest first; slots beyond the obstacle count read as undetected."""
+
+    def __init__(self, slots: int) -> None:
+        self.slots = slots
+
+    def space(self) -> spaces.Box:
+        return _box(HEADER_SIZE + 2 * self.slots)
+
+    def observe(self, world: World, rng: np.random.Generator) -> np.ndarray:
+        arena = world.layout.arena
+        diagonal = math.hypot(arena.x_max - arena.x_min, arena.y_max - arena.y_min)
+        slots = [
+            ((rho - obstacle.radius) / diagonal, pc.normalised_bearing(alpha))
+            for (rho, alpha), obstacle in zip(measured_obstacles(world, rng), world.layout.obstacles)
+        ]
+        return _assemble(header(world), sorted(slots), self.slots)
+
+
+class SonarObservation:
+    """``rays`` range-finder beams spread evenly over 360 degrees from dead ahead, each reading the distance to
+    the first obstacle surface along it divided by the sensor range (1 = nothing within range)."""
+
+    def __init__(self, rays: int = 16) -> None:
+        self.rays = rays
+        self._angles = [2.0 * math.pi * k / rays for k in range(rays)]
+
+    def space(self) -> spaces.Box:
+        return _box(HEADER_SIZE + self.rays)
+
+    def observe(self, world: World, rng: np.random.Generator) -> np.ndarray:
+        layout = world.layout
+        sensor_range = layout.sensor_range
+        vehicle = world.vehicle
+        range_std = layout.perturbations.range_noise_std
+        readings = []
+        for angle in self._angles:
+            heading = vehicle.psi + angle
+            cx, cy = math.cos(heading), math.sin(heading)
+            hit = sensor_range
+            for (px, py), obstacle in zip(world.obstacle_positions, layout.obstacles):
+                hit = min(hit, _ray_circle_distance(vehicle.x, vehicle.y, cx, cy, px, py, obstacle.radius, hit))
+            if range_std:
+                hit = min(sensor_range, max(0.0, hit + range_std * float(rng.standard_normal())))
+            readings.append(hit / sensor_range)
+        return np.asarray(header(world) + readings, dtype=np.float32)
+
+
+def _ray_circle_distance(
+    x: float, y: float, cx: float, cy: float, px: float, py: float, radius: float, limit: float
+) -> float:
+    """Distance along the unit ray (cx, cy) from (x, y) to the circle at (px, py), or ``limit`` if none nearer."""
+    ox, oy = px - x, py - y
+    along = ox * cx + oy * cy
+    perpendicular_sq = ox * ox + oy * oy - along * along
+    if perpendicular_sq > radius * radius:
+        return limit
+    half_chord = math.sqrt(radius * radius - perpendicular_sq)
+    entry = along - half_chord
+    if entry < 0.0:
+        return 0.0 if along + half_chord >= 0.0 else limit
+    return min(entry, limit)
+
+
+def _assemble(head: list[float], slots: list[tuple[float, float]], count: int) -> np.ndarray:
+    values = list(head)
+    for k in range(count):
+        rho_bar, alpha_bar = slots[k] if k < len(slots) else UNDETECTED_SLOT
+        values.append(_clip(rho_bar))
+        values.append(_clip(alpha_bar))
+    return np.asarray(values, dtype=np.float32)
+
+
+def make_observation(mode: str, *, obstacle_slots: int | None, max_obstacles: int, sonar_rays: int) -> ObservationType:
+    """The observation type named ``mode``; ``obstacle_slots`` defaults to 1 (et) or every obstacle (oracle)."""
+    if mode not in OBSERVATION_MODES:
+        raise ValueError(f"observation must be one of {OBSERVATION_MODES}, got {mode!r}")
+    if obstacle_slots is not None and (
+        isinstance(obstacle_slots, bool) or not isinstance(obstacle_slots, int) or obstacle_slots < 1
+    ):
+        raise ValueError(f"obstacle_slots must be an int >= 1, got {obstacle_slots!r}")
+    if mode == "et":
+        return EventTriggeredObservation(obstacle_slots or 1)
+    if mode == "oracle":
+        return OracleObservation(obstacle_slots or max(1, max_obstacles))
+    if isinstance(sonar_rays, bool) or not isinstance(sonar_rays, int) or sonar_rays < 1:
+        raise ValueError(f"sonar_rays must be an int >= 1, got {sonar_rays!r}")
+    return SonarObservation(sonar_rays)

@@ -1,0 +1,146 @@
+"""The world: one vehicle, its obstacles and one control step of physics and events (SPEC §2, §4).
+
+The world knows nothing of observations or rewards; the env composes those from the world's state.
+Obstacles move by the velocity they are given each step (``position += velocity * dt``); the scripted
+back-and-forth motion of the scenarios is :func:`scripted_obstacle_velocity`, the same function the
+multi-agent view hands to its scripted obstacle agents.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from auvbench.dynamics import VehicleModel, VehicleState
+from auvbench.scenarios.spec import Motion, Obstacle, ScenarioSpec
+
+END_TOLERANCE = 1e-9  # m: an obstacle this close to a segment end counts as at the end
+
+
+def scripted_obstacle_velocity(
+    motion: Motion, position: tuple[float, float], velocity: tuple[float, float], dt: float
+) -> tuple[float, float]:
+    """Velocity (m/s) that moves an obstacle one step of its scripted back-and-forth motion.
+
+    The obstacle goes on in the direction of its last ``velocity`` and turns back at a segment end. A step
+    that would pass an end stops exactly at it (the next step leaves it): the motion is then a function of
+    position and last velocity alone, which is all an obstacle agent observes.
+    """
+    ax, ay = motion.end_a
+    length = motion.length
+    ux, uy = (motion.end_b[0] - ax) / length, (motion.end_b[1] - ay) / length
+    along = (position[0] - ax) * ux + (position[1] - ay) * uy
+    if along >= length - END_TOLERANCE:
+        direction = -1.0
+    elif along <= END_TOLERANCE:
+        direction = 1.0
+    else:
+        direction = 1.0 if velocity[0] * ux + velocity[1] * uy > 0.0 else -1.0
+    travelled = min(max(along + direction * motion.speed * dt, 0.0), length)
+    return ((ax + travelled * ux - position[0]) / dt, (ay + travelled * uy - position[1]) / dt)
+
+
+def initial_obstacle_velocity(obstacle: Obstacle) -> tuple[float, float]:
+    """Velocity of an obstacle at reset: toward its ``motion.toward`` end at its speed, zero if static."""
+    motion = obstacle.motion
+    if motion is None:
+        return (0.0, 0.0)
+    ax, ay = motion.end_a
+    bx, by = motion.end_b
+    sign = 1.0 if motion.toward == "b" else -1.0
+    scale = sign * motion.speed / motion.length
+    return ((bx - ax) * scale, (by - ay) * scale)
+
+
+@dataclass
+class StepEvents:
+    """What happened in the last control step (SPEC §4)."""
+
+    distances: list[float]  # centre distance to each obstacle, m
+    collision: bool
+    out_of_bounds: bool
+    success: bool
+    unsafe: list[bool]  # E_r per obstacle (Eq. 12)
+    entered_unsafe: bool  # an unsafe zone was entered this step
+
+
+class World:
+    """State of one episode: the vehicle, the obstacles, the actuator perturbations and the running minima."""
+
+    def __init__(self, layout: ScenarioSpec, model: VehicleModel) -> None:
+        self.layout = layout
+        self.model = model
+        self.current_velocity = layout.perturbations.current.velocity()
+        self.collision_radii = [layout.collision_radius(o) for o in layout.obstacles]
+        self.unsafe_radii = [layout.unsafe_radius(o) for o in layout.obstacles]
+        x, y, psi = layout.start
+        self.vehicle: VehicleState = model.initial_state(x, y, psi, current_xy=self.current_velocity)
+        self.obstacle_positions: list[tuple[float, float]] = [o.position for o in layout.obstacles]
+        self.obstacle_velocities: list[tuple[float, float]] = [initial_obstacle_velocity(o) for o in layout.obstacles]
+        self.steps = 0
+        self._pending_commands: deque[float] = deque([0.0] * layout.perturbations.action_delay)
+        self._stuck_command: float | None = None
+        self.events = self._events(previous_unsafe=[False] * len(layout.obstacles))
+        self.min_distances = list(self.events.distances)
+
+    def scripted_velocities(self) -> list[tuple[float, float]]:
+        """The scenario's own obstacle velocities for the next step (static obstacles: zero)."""
+        dt = self.layout.dt
+        return [
+            (0.0, 0.0) if o.motion is None else scripted_obstacle_velocity(o.motion, p, v, dt)
+            for o, p, v in zip(self.layout.obstacles, self.obstacle_positions, self.obstacle_velocities)
+        ]
+
+    def applied_rudder_command(self, command: float) -> float:
+        """Rudder command in rad after the action delay and the rudder failure of the perturbations."""
+        perturbations = self.layout.perturbations
+        if perturbations.action_delay:
+            self._pending_commands.append(command)
+            command = self._pending_commands.popleft()
+        failure = perturbations.rudder_failure
+        if failure is not None and self.steps >= failure.step:
+            if failure.kind == "stuck":
+                if self._stuck_command is None:
+                    self._stuck_command = self.vehicle.delta
+                return self._stuck_command
+            command *= failure.factor
+        return command
+
+    def step(
+        self, rudder_command: float, obstacle_velocities: Sequence[tuple[float, float]] | None = None
+    ) -> StepEvents:
+        """Advance one control step of ``dt`` s: rudder ``command`` in rad, obstacles by their velocities in m/s."""
+        layout = self.layout
+        command = self.applied_rudder_command(rudder_command)
+        self.vehicle = self.model.step(self.vehicle, command, self.current_velocity, layout.dt, layout.substeps)
+        velocities = self.scripted_velocities() if obstacle_velocities is None else list(obstacle_velocities)
+        dt = layout.dt
+        self.obstacle_positions = [
+            (p[0] + v[0] * dt, p[1] + v[1] * dt) for p, v in zip(self.obstacle_positions, velocities)
+        ]
+        self.obstacle_velocities = [(float(v[0]), float(v[1])) for v in velocities]
+        self.steps += 1
+        self.events = self._events(previous_unsafe=self.events.unsafe)
+        self.min_distances = [min(a, b) for a, b in zip(self.min_distances, self.events.distances)]
+        return self.events
+
+    def _events(self, previous_unsafe: list[bool]) -> StepEvents:
+        x, y = self.vehicle.x, self.vehicle.y
+        distances = [math.hypot(p[0] - x, p[1] - y) for p in self.obstacle_positions]
+        unsafe = [d <= r for d, r in zip(distances, self.unsafe_radii)]
+        target = self.layout.target
+        return StepEvents(
+            distances=distances,
+            collision=any(d <= r for d, r in zip(distances, self.collision_radii)),
+            out_of_bounds=not self.layout.arena.contains(x, y),
+            success=math.hypot(target[0] - x, target[1] - y) <= self.layout.target_radius,
+            unsafe=unsafe,
+            entered_unsafe=any(now and not before for now, before in zip(unsafe, previous_unsafe)),
+        )
+
+    @property
+    def min_clearances(self) -> list[float]:
+        """Running minimum distance from each obstacle's surface, m."""
+        return [d - o.radius for d, o in zip(self.min_distances, self.layout.obstacles)]
