@@ -1,0 +1,176 @@
+"""``python -m auvbench.evaluate``: score SB3 agent zips on a scenario (issue 4, SPEC §7).
+
+Examples::
+
+    python -m auvbench.evaluate agent.zip --scenario auvbench/MultiObstacle-v0 --out result.json \\
+        --plots figures/
+    python -m auvbench.evaluate runs/seed0/agent.zip runs/seed1/agent.zip \\
+        --scenario auvbench/MultiObstacle-v0 --logs 'runs/seed*/monitor.csv' --out entry.json
+
+Exit status 0 on success, 1 with a one-line reason on stderr on any failure, 2 for bad arguments.
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+from auvbench.evaluate.loading import ALGO_FAMILIES, load_agent
+from auvbench.evaluate.result import AgentInfo, build_result, dumps_result, write_result
+from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES, evaluate_policy, resolve_seeds
+from auvbench.scenarios import get
+
+
+def parse_seeds(text: str) -> list[int]:
+    """``"10000:10100"`` (half-open range), ``"1,5,9"``, or a comma list mixing both."""
+    seeds: list[int] = []
+    for part in text.split(","):
+        start, colon, stop = part.strip().partition(":")
+        try:
+            seeds.extend(range(int(start), int(stop)) if colon else [int(start)])
+        except ValueError:
+            raise argparse.ArgumentTypeError(
+                f"--seeds: {part!r} is neither an int nor a start:stop range"
+            ) from None
+    if not seeds:
+        raise argparse.ArgumentTypeError(f"--seeds: {text!r} selects no seeds")
+    return seeds
+
+
+def parse_env_kwarg(text: str) -> tuple[str, Any]:
+    """``key=value``; the value is read as JSON (``3``, ``[0.2, 1.57]``), else kept as a string."""
+    key, equals, value = text.partition("=")
+    if not equals or not key.strip():
+        raise argparse.ArgumentTypeError(f"--env-kwarg: expected key=value, got {text!r}")
+    try:
+        return key.strip(), json.loads(value)
+    except json.JSONDecodeError:
+        return key.strip(), value
+
+
+def expand_logs(patterns: Sequence[str]) -> list[str]:
+    """Every file matching each glob pattern, sorted per pattern; a pattern matching nothing is an error."""
+    paths: list[str] = []
+    for pattern in patterns:
+        matches = sorted(glob.glob(pattern))
+        if not matches:
+            raise FileNotFoundError(f"--logs: {pattern!r} matches no file")
+        paths.extend(matches)
+    return paths
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m auvbench.evaluate",
+        description="Evaluate Stable-Baselines3 agent zips on an auvbench scenario and write the SPEC §7 "
+        "metrics as JSON (and optionally the paper's figures). Agent zips are untrusted: only their JSON "
+        "and weights are read, never unpickled, unless --trust is given.",
+    )
+    parser.add_argument("agents", nargs="+", metavar="AGENT_ZIP", help="SB3 agent zips, one per training run")
+    parser.add_argument(
+        "--scenario", required=True, help="registered scenario id, e.g. auvbench/MultiObstacle-v0"
+    )
+    parser.add_argument(
+        "--logs",
+        nargs="+",
+        default=[],
+        metavar="PATTERN",
+        help="SB3 Monitor CSVs of the runs (recorded with info_keywords=('is_success',)); glob patterns "
+        "accepted; used for steps_to_convergence and the learning curve",
+    )
+    parser.add_argument("--out", type=Path, help="where to write the result JSON (default: print it)")
+    parser.add_argument("--plots", type=Path, metavar="DIR", help="write the figures as PNGs into DIR")
+    parser.add_argument(
+        "--algo",
+        choices=sorted(ALGO_FAMILIES),
+        help="the agents' algorithm; default: read from each zip (state-dict and data keys)",
+    )
+    parser.add_argument(
+        "--episodes",
+        type=int,
+        help="episodes per agent, on the first held-out test seeds 10000, 10001, ... "
+        f"(default: 1 for fixed scenarios, {DEFAULT_RANDOM_EPISODES} for random ones)",
+    )
+    parser.add_argument(
+        "--seeds",
+        type=parse_seeds,
+        help="explicit reset seeds instead of --episodes, e.g. 10000:10100 or 10000,10007",
+    )
+    parser.add_argument(
+        "--trust",
+        action="store_true",
+        help="load the zips with SB3's own load (UNPICKLES them: only for your own files)",
+    )
+    parser.add_argument(
+        "--env-kwarg",
+        dest="env_kwargs",
+        action="append",
+        type=parse_env_kwarg,
+        default=[],
+        metavar="KEY=VALUE",
+        help="keyword argument of the env (repeatable), value as JSON, e.g. observation=oracle, "
+        "reward=plain, obstacle_slots=3, 'current=[0.2, 1.57]'",
+    )
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    return parser
+
+
+def run(args: argparse.Namespace) -> None:
+    """Evaluate, write the result and the plots."""
+    scenario = get(args.scenario)
+    env_kwargs = dict(args.env_kwargs)
+    seeds = resolve_seeds(scenario, args.seeds, args.episodes)
+    env = gym.make(scenario.gym_id, **env_kwargs)
+    observation_space, action_space = env.observation_space, env.action_space
+    env.close()
+    agents = [
+        load_agent(path, observation_space, action_space, algo=args.algo, trust=args.trust)
+        for path in args.agents
+    ]
+    logs = expand_logs(args.logs)
+    evaluations = [
+        evaluate_policy(
+            agent.policy,
+            scenario,
+            seeds=seeds,
+            env_kwargs=env_kwargs,
+            progress=not args.no_progress,
+            label=f"{Path(agent.path).name} ({i + 1}/{len(agents)})",
+        )
+        for i, agent in enumerate(agents)
+    ]
+    result = build_result(evaluations, [AgentInfo(a.path, a.sha256, a.algo) for a in agents], logs)
+    if args.out is None:
+        sys.stdout.write(dumps_result(result))
+    else:
+        write_result(result, args.out)
+    if args.plots is not None:
+        from auvbench.evaluate.plots import save_figures
+
+        save_figures(result, args.plots)
+
+
+def _one_line(error: BaseException) -> str:
+    text = error.args[0] if isinstance(error, KeyError) and error.args else str(error)
+    return " ".join(str(text).split()) or type(error).__name__
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        run(args)
+    except Exception as error:  # the CLI boundary: any failure becomes one line and a non-zero status
+        print(f"auvbench.evaluate: error: {_one_line(error)}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
