@@ -36,9 +36,7 @@ def parse_seeds(text: str) -> list[int]:
         try:
             seeds.extend(range(int(start), int(stop)) if colon else [int(start)])
         except ValueError:
-            raise argparse.ArgumentTypeError(
-                f"--seeds: {part!r} is neither an int nor a start:stop range"
-            ) from None
+            raise argparse.ArgumentTypeError(f"--seeds: {part!r} is neither an int nor a start:stop range") from None
     if not seeds:
         raise argparse.ArgumentTypeError(f"--seeds: {text!r} selects no seeds")
     return seeds
@@ -74,9 +72,7 @@ def build_parser() -> argparse.ArgumentParser:
         "and weights are read, never unpickled, unless --trust is given.",
     )
     parser.add_argument("agents", nargs="+", metavar="AGENT_ZIP", help="SB3 agent zips, one per training run")
-    parser.add_argument(
-        "--scenario", required=True, help="registered scenario id, e.g. auvbench/MultiObstacle-v0"
-    )
+    parser.add_argument("--scenario", required=True, help="registered scenario id, e.g. auvbench/MultiObstacle-v0")
     parser.add_argument(
         "--logs",
         nargs="+",
@@ -131,8 +127,7 @@ def run(args: argparse.Namespace) -> None:
     observation_space, action_space = env.observation_space, env.action_space
     env.close()
     agents = [
-        load_agent(path, observation_space, action_space, algo=args.algo, trust=args.trust)
-        for path in args.agents
+        load_agent(path, observation_space, action_space, algo=args.algo, trust=args.trust) for path in args.agents
     ]
     logs = expand_logs(args.logs)
     evaluations = [

@@ -29,6 +29,7 @@ import hashlib
 import io
 import json
 import re
+import warnings
 import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -114,6 +115,14 @@ def _read_member(archive: zipfile.ZipFile, name: str, limit: int, path: Path) ->
     return archive.read(name)
 
 
+def _unpickler_reason(error: Exception) -> str:
+    """The specific reason inside torch's long weights-only error, e.g. ``Unsupported global: ...``."""
+    text = str(error)
+    match = re.search(r"WeightsUnpickler error:\s*(.+?)(?:\n\n|$)", text, re.DOTALL)
+    reason = match.group(1) if match else text.strip().splitlines()[0] if text.strip() else type(error).__name__
+    return " ".join(reason.split()).split(" Please use")[0]  # drop torch's advice to allow-list the global
+
+
 def read_agent_zip(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
     """The ``data`` JSON and the ``policy.pth`` state dict of an SB3 zip, without unpickling."""
     import torch
@@ -133,12 +142,13 @@ def read_agent_zip(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
     if not isinstance(data, dict):
         raise AgentLoadError(f"{path}: refused: member 'data' must be a JSON object")
     try:
-        state = torch.load(io.BytesIO(raw_policy), map_location="cpu", weights_only=True)
+        with warnings.catch_warnings():  # torch warns about the pickle protocol of crafted files
+            warnings.simplefilter("ignore")
+            state = torch.load(io.BytesIO(raw_policy), map_location="cpu", weights_only=True)
     except Exception as error:  # torch raises UnpicklingError, RuntimeError, EOFError, ...
-        first_line = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
         raise AgentLoadError(
-            f"{path}: refused: 'policy.pth' is not a plain tensor state dict; "
-            f"torch.load(weights_only=True) rejected it: {first_line}"
+            f"{path}: refused: 'policy.pth' is not a plain tensor state dict (it would need unpickling "
+            f"objects beyond tensors, which could run code): {_unpickler_reason(error)}"
         ) from None
     if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
         raise AgentLoadError(f"{path}: refused: 'policy.pth' must map parameter names to tensors")
@@ -204,9 +214,7 @@ def _check_spaces(
     for name, space in (("observation_space", observation_space), ("action_space", action_space)):
         shape = tuple(_space_field(data, name, path)["_shape"])
         if shape != space.shape:
-            raise AgentLoadError(
-                f"{path}: refused: the agent's {name} has shape {shape}, the scenario's {space.shape}"
-            )
+            raise AgentLoadError(f"{path}: refused: the agent's {name} has shape {shape}, the scenario's {space.shape}")
     field = _space_field(data, "action_space", path)
     for bound in ("low", "high"):
         saved = _parse_bounds(field.get(bound))
@@ -251,9 +259,7 @@ def _policy_kwargs(data: dict[str, Any], family: str, path: Path) -> tuple[str, 
                 )
         elif key == "features_extractor_kwargs":
             if value:
-                raise AgentLoadError(
-                    f"{path}: refused: policy_kwargs.features_extractor_kwargs must be empty"
-                )
+                raise AgentLoadError(f"{path}: refused: policy_kwargs.features_extractor_kwargs must be empty")
         else:
             raise AgentLoadError(f"{path}: refused: policy_kwargs.{key} is not on the allow-list")
     return activation, net_arch
@@ -274,9 +280,7 @@ def _mlp_layers(state: dict[str, Any], prefix: str, path: Path) -> list[tuple[An
 def _check_keys(state: dict[str, Any], prefix: str, used: set[str], ignored: set[str], path: Path) -> None:
     unknown = sorted(k for k in state if k.startswith(prefix) and k not in used | ignored)
     if unknown:
-        raise AgentLoadError(
-            f"{path}: refused: unexpected parameters {unknown[:3]} in the policy: not an MlpPolicy"
-        )
+        raise AgentLoadError(f"{path}: refused: unexpected parameters {unknown[:3]} in the policy: not an MlpPolicy")
 
 
 def _build_network(layers: list[tuple[Any, Any]], activation: str, path: Path) -> Any:
@@ -334,11 +338,7 @@ class SafePolicy:
         actions = out.cpu().numpy().reshape((-1, *self.action_space.shape))
         low, high = self.action_space.low, self.action_space.high
         # the same expressions as SB3's BasePolicy.predict / unscale_action, so results match bit for bit
-        actions = (
-            low + (0.5 * (actions + 1.0) * (high - low))
-            if self.family == "sac"
-            else np.clip(actions, low, high)
-        )
+        actions = low + (0.5 * (actions + 1.0) * (high - low)) if self.family == "sac" else np.clip(actions, low, high)
         return actions.squeeze(axis=0) if single else actions
 
 
@@ -413,9 +413,7 @@ def load_agent(
     data, state = read_agent_zip(path)
     inferred = infer_algo(data, state, path)
     if algo is not None and ALGO_FAMILIES[algo] != ALGO_FAMILIES[inferred]:
-        raise AgentLoadError(
-            f"{path}: --algo {algo} but the zip holds a {ALGO_FAMILIES[inferred].upper()} policy"
-        )
+        raise AgentLoadError(f"{path}: --algo {algo} but the zip holds a {ALGO_FAMILIES[inferred].upper()} policy")
     name = algo or inferred
     if trust:
         policy = _trusted_policy(path, ALGO_FAMILIES[name])

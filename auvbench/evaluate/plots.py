@@ -67,8 +67,7 @@ def method_label(result: Mapping[str, Any]) -> str:
 
 def _run_labels(result: Mapping[str, Any]) -> list[str]:
     return [
-        f"run {i + 1}: {Path(a['path']).parent.name or Path(a['path']).stem}"
-        for i, a in enumerate(result["agents"])
+        f"run {i + 1}: {Path(a['path']).parent.name or Path(a['path']).stem}" for i, a in enumerate(result["agents"])
     ]
 
 
@@ -97,17 +96,11 @@ def plot_trajectories(result: Mapping[str, Any], path: str | Path) -> Path:
         _circle(ax, centre, radius + layout["collision_margin"], fill=False, color=COLLISION_COLOR)
         _circle(ax, centre, radius + layout["unsafe_margin"], fill=False, color=UNSAFE_COLOR)
         _circle(ax, centre, radius + layout["sensor_range"], fill=False, color=DETECTION_COLOR)
-        ax.annotate(
-            f"obstacle {j + 1}", centre, textcoords="offset points", xytext=(0, -22), ha="center", fontsize=8
-        )
+        ax.annotate(f"obstacle {j + 1}", centre, textcoords="offset points", xytext=(0, -22), ha="center", fontsize=8)
     _circle(ax, layout["target"], layout["target_radius"], color="black")
-    ax.annotate(
-        "target", layout["target"], textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8
-    )
+    ax.annotate("target", layout["target"], textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8)
     ax.plot(*layout["start"][:2], marker="o", color="black", markersize=4)
-    ax.annotate(
-        "start", layout["start"][:2], textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8
-    )
+    ax.annotate("start", layout["start"][:2], textcoords="offset points", xytext=(0, 8), ha="center", fontsize=8)
     for i, (label, agent) in enumerate(zip(_run_labels(result), result["per_agent"], strict=True)):
         episode = agent["episodes"][0]
         xs, ys = zip(*episode["trajectory"]["positions"], strict=True)
@@ -181,9 +174,9 @@ def plot_learning_curves(results: Mapping[str, Mapping[str, Any]], path: str | P
     ax = figure.add_subplot()
     for label, result in results.items():
         curve = result["metrics"]["learning_curve"]
-        line = ax.plot(
-            curve["episodes"], curve["mean"], linewidth=1.5, label=f"{label} ({len(result['logs'])} runs)"
-        )[0]
+        line = ax.plot(curve["episodes"], curve["mean"], linewidth=1.5, label=f"{label} ({len(result['logs'])} runs)")[
+            0
+        ]
         if curve["ci95_low"] is not None:
             ax.fill_between(
                 curve["episodes"],
