@@ -67,9 +67,7 @@ def _build(root: Path, write: bool, verify: bool) -> int:
 
 def parser() -> argparse.ArgumentParser:
     """The command-line interface."""
-    main_parser = argparse.ArgumentParser(
-        prog="python -m auvbench.leaderboard", description=__doc__.split("\n")[0]
-    )
+    main_parser = argparse.ArgumentParser(prog="python -m auvbench.leaderboard", description=__doc__.split("\n")[0])
     commands = main_parser.add_subparsers(dest="command", required=True)
     for name, text in (
         ("validate", "check submission files"),

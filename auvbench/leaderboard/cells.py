@@ -85,9 +85,9 @@ COLUMNS: tuple[Column, ...] = (
     Column(
         "scenario",
         "Scenario",
-        lambda e: e["scenario"]["id"],
-        lambda e: e["scenario"]["id"],
-        "Registered scenario id and version",
+        lambda e: e["task"],
+        lambda e: e["task"],
+        "Registered scenario id and version, and the env kwargs the entry was evaluated with, if any",
     ),
     Column(
         "success",
@@ -126,9 +126,7 @@ COLUMNS: tuple[Column, ...] = (
         lambda e: e["metrics"]["iqm_return"]["value"],
         "Interquartile mean of the evaluation return over runs, stratified bootstrap 95% CI",
     ),
-    Column(
-        "protocol", "Protocol", protocol_text, protocol_text, "Training protocol: the paper's or a budget"
-    ),
+    Column("protocol", "Protocol", protocol_text, protocol_text, "Training protocol: the paper's or a budget"),
     Column(
         "verified",
         "Verified",

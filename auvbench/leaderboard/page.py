@@ -85,7 +85,7 @@ SCRIPT = """
   function applyFilter() {
     var count = 0;
     rows.forEach(function (row) {
-      var visible = filter.value === "" || row.dataset.scenario === filter.value;
+      var visible = filter.value === "" || row.dataset.task === filter.value;
       row.hidden = !visible;
       if (visible) { count += 1; }
     });
@@ -98,9 +98,7 @@ SCRIPT = """
 
 # Only this exact script may run: a hash, not 'unsafe-inline', so no injected markup could execute.
 SCRIPT_HASH = base64.b64encode(hashlib.sha256(SCRIPT.encode("utf-8")).digest()).decode("ascii")
-CSP = (
-    f"default-src 'none'; img-src 'self' file:; style-src 'unsafe-inline'; script-src 'sha256-{SCRIPT_HASH}'"
-)
+CSP = f"default-src 'none'; img-src 'self' file:; style-src 'unsafe-inline'; script-src 'sha256-{SCRIPT_HASH}'"
 
 NUMERIC = frozenset({"rank", "success", "min_distance", "steps", "iqm_success", "iqm_return", "verified"})
 
@@ -145,17 +143,16 @@ def _row(entry: Mapping[str, Any]) -> str:
     cells = "".join(_cell(column, entry) for column in COLUMNS)
     cells += f'<td class="figures">{_figures_cell(entry)}</td>'
     css = ' class="retired"' if entry["retired"] else ""
-    return f'<tr data-scenario="{escape(entry["scenario"]["id"])}"{css}>{cells}</tr>'
+    return f'<tr data-task="{escape(entry["task"])}"{css}>{cells}</tr>'
 
 
 def render_page(leaderboard: Mapping[str, Any]) -> str:
     """The whole page as text, deterministic for a given leaderboard document."""
     entries = leaderboard["entries"]
-    scenarios = list(dict.fromkeys(entry["scenario"]["id"] for entry in entries))
-    options = "".join(f'<option value="{escape(s)}">{escape(s)}</option>' for s in scenarios)
+    tasks = sorted({entry["task"] for entry in entries})
+    options = "".join(f'<option value="{escape(task)}">{escape(task)}</option>' for task in tasks)
     headers = "".join(
-        f'<th data-key="{column.key}" data-sortable title="{escape(column.title)}">'
-        f"{escape(column.header)}</th>"
+        f'<th data-key="{column.key}" data-sortable title="{escape(column.title)}">{escape(column.header)}</th>'
         for column in COLUMNS
     )
     headers += '<th data-key="figures" title="Figures submitted with the entry">Figures</th>'

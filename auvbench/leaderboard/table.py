@@ -29,22 +29,21 @@ def markdown_table(entries: Sequence[Mapping[str, Any]], columns: Sequence[Colum
         "| " + " | ".join(column.header for column in columns) + " |",
         "|" + "|".join(" --- " for _ in columns) + "|",
     ]
-    lines += [
-        "| " + " | ".join(escape_cell(column.text(entry)) for column in columns) + " |" for entry in entries
-    ]
+    lines += ["| " + " | ".join(escape_cell(column.text(entry)) for column in columns) + " |" for entry in entries]
     return "\n".join(lines)
 
 
 def render_tables(entries: Sequence[Mapping[str, Any]]) -> str:
-    """The generated README part: a section per current scenario id, then the retired entries."""
+    """The generated README part: a section per current task (scenario id and env kwargs), then the
+    retired entries."""
     if not entries:
         return EMPTY + "\n"
     current = [entry for entry in entries if not entry["retired"]]
     retired = [entry for entry in entries if entry["retired"]]
     sections = []
-    for scenario_id in dict.fromkeys(entry["scenario"]["id"] for entry in current):
-        rows = [entry for entry in current if entry["scenario"]["id"] == scenario_id]
-        sections.append(f"### `{scenario_id}`\n\n" + markdown_table(rows, SCENARIO_COLUMNS))
+    for task in dict.fromkeys(entry["task"] for entry in current):
+        rows = [entry for entry in current if entry["task"] == task]
+        sections.append(f"### `{escape_cell(task)}`\n\n" + markdown_table(rows, SCENARIO_COLUMNS))
     if retired:
         sections.append(
             "### Retired entries\n\nEvaluated on an older scenario version; not ranked.\n\n"

@@ -19,9 +19,12 @@ from dataclasses import dataclass
 from pathlib import Path, PurePosixPath
 from typing import Any
 
+from auvbench import scenarios
 from auvbench.leaderboard.schema import load_schema, result_schema, schema_problems
 
-MAX_JSON_BYTES = 20_000_000
+MAX_JSON_BYTES = 50_000_000
+MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
+"""``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
 GYM_ID = re.compile(r"^(?:auvbench/)?(?P<name>[A-Za-z0-9_]+)-v(?P<version>[0-9]+)$")
 """A versioned scenario id: ``auvbench/SingleObstacle-v0`` or ``SingleObstacle-v0``."""
 
@@ -112,12 +115,21 @@ def resolve_inside(root: Path, rel: str) -> Path:
     return target
 
 
-def registered_versions() -> dict[str, int]:
-    """Scenario name -> the version registered now, from :mod:`auvbench.scenarios`."""
-    from auvbench import scenarios
+@dataclass(frozen=True)
+class Registered:
+    """What validation needs of a registered scenario: its current ``version``, whether it is ``randomised``."""
 
+    version: int
+    randomised: bool
+
+
+Registry = Mapping[str, Registered]
+
+
+def registered_scenarios() -> dict[str, Registered]:
+    """Scenario name -> :class:`Registered`, from :mod:`auvbench.scenarios`."""
     registered = [scenarios.get(name) for name in scenarios.names()]
-    return {scenario.name: scenario.version for scenario in registered}
+    return {scenario.name: Registered(scenario.version, scenario.randomised) for scenario in registered}
 
 
 def scenario_name(scenario: Mapping[str, Any]) -> str:
@@ -142,37 +154,68 @@ def _check_file(root: Path, entry: Mapping[str, Any], where: str, problems: list
         return None
     actual = sha256_file(path)
     if actual != entry["sha256"]:
-        problems.append(
-            f"{where}.sha256: {entry['path']!r} has sha256 {actual}, the submission says {entry['sha256']}"
-        )
+        problems.append(f"{where}.sha256: {entry['path']!r} has sha256 {actual}, the submission says {entry['sha256']}")
     return path
 
 
-def _check_scenario(scenario: Mapping[str, Any], where: str, registry: Mapping[str, int]) -> list[str]:
+def _check_scenario(scenario: Mapping[str, Any], where: str, registry: Registry) -> list[str]:
     problems = []
     name, version = scenario_name(scenario), scenario["version"]
     match = GYM_ID.match(scenario["id"])
     if match and int(match["version"]) != version:
-        problems.append(
-            f"{where}.id: {scenario['id']!r} names version {match['version']}, but version is {version}"
-        )
+        problems.append(f"{where}.id: {scenario['id']!r} names version {match['version']}, but version is {version}")
     if name not in registry:
         problems.append(
-            f"{where}.id: {scenario['id']!r} is not a registered scenario "
-            f"(registered: {', '.join(sorted(registry))})"
+            f"{where}.id: {scenario['id']!r} is not a registered scenario (registered: {', '.join(sorted(registry))})"
         )
-    elif version > registry[name]:
+    elif version > registry[name].version:
+        problems.append(f"{where}.version: {version} is not registered ({name} is at version {registry[name].version})")
+    return problems
+
+
+def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -> list[str]:
+    """Env kwargs may not override the registered time limit or checks; random layouts use held-out seeds."""
+    evaluation = result["evaluation"]
+    problems = [
+        f"{where}.evaluation.env_kwargs.{key}: {evaluation['env_kwargs'][key]!r}: gymnasium.make's own "
+        "argument, not allowed on the leaderboard (it changes the registered task)"
+        for key in MAKE_ARGUMENTS
+        if key in evaluation["env_kwargs"]
+    ]
+    test_seeds = scenarios.TEST_SEEDS
+    outside = [seed for seed in evaluation["seeds"] if seed not in test_seeds]
+    if randomised and outside:
         problems.append(
-            f"{where}.version: {version} is not registered ({name} is at version {registry[name]})"
+            f"{where}.evaluation.seeds: {outside[:5]} are not held-out test seeds "
+            f"({test_seeds.start}-{test_seeds.stop - 1}, SPEC §5)"
+        )
+    if evaluation["episodes_per_agent"] != len(evaluation["seeds"]):
+        problems.append(
+            f"{where}.evaluation.episodes_per_agent: {evaluation['episodes_per_agent']}, but "
+            f"{where}.evaluation.seeds has {len(evaluation['seeds'])} seeds"
         )
     return problems
 
 
 def _check_interval(block: Mapping[str, Any], where: str) -> list[str]:
+    # A percentile bootstrap interval need not contain its point estimate, so only its order is checked.
     low, high = block["ci95"]
-    if not low <= block["value"] <= high:
-        return [f"{where}.ci95: [{low}, {high}] does not contain value {block['value']}"]
-    return []
+    return [f"{where}.ci95: [{low}, {high}] has its low end above its high end"] if low > high else []
+
+
+def _check_protocol(data: Mapping[str, Any], result: Mapping[str, Any], where: str) -> list[str]:
+    """A budget names episodes or timesteps; declared episodes are the episodes every Monitor log holds."""
+    protocol = data["protocol"]
+    if protocol["episodes"] is None:
+        if protocol["timesteps"] is None:
+            return ["$.protocol: a budget needs episodes or timesteps (or both), got neither"]
+        return []
+    return [
+        f"{where}.logs[{index}].episodes: {log['episodes']}, but $.protocol.episodes says "
+        f"{protocol['episodes']} training episodes per run"
+        for index, log in enumerate(result["logs"])
+        if log["episodes"] != protocol["episodes"]
+    ]
 
 
 def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where: str) -> list[str]:
@@ -183,22 +226,14 @@ def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where
         datetime.date.fromisoformat(data["date"])
     except ValueError:
         problems.append(f"$.date: {data['date']!r} is not a calendar date (YYYY-MM-DD)")
-    protocol = data["protocol"]
-    if protocol["name"] == "budget" and protocol["episodes"] is None and protocol["timesteps"] is None:
-        problems.append("$.protocol: a budget needs episodes or timesteps (or both), got neither")
+    problems += _check_protocol(data, result, where)
     if metrics["success_count"] > n_runs:
-        problems.append(
-            f"{where}.metrics.success_count: {metrics['success_count']} is more than n_runs = {n_runs}"
-        )
+        problems.append(f"{where}.metrics.success_count: {metrics['success_count']} is more than n_runs = {n_runs}")
     for field, label in (("agents", "agents"), ("logs", "Monitor logs"), ("per_agent", "per-agent records")):
         if len(result[field]) != n_runs:
-            problems.append(
-                f"{where}.metrics.n_runs: {n_runs}, but {where}.{field} has {len(result[field])} {label}"
-            )
+            problems.append(f"{where}.metrics.n_runs: {n_runs}, but {where}.{field} has {len(result[field])} {label}")
     if len(data["seeds"]) != n_runs:
-        problems.append(
-            f"$.seeds: {len(data['seeds'])} seeds {data['seeds']}, but {where}.metrics.n_runs is {n_runs}"
-        )
+        problems.append(f"$.seeds: {len(data['seeds'])} seeds {data['seeds']}, but {where}.metrics.n_runs is {n_runs}")
     for field in ("iqm_final_success", "iqm_return"):
         problems += _check_interval(metrics[field], f"{where}.metrics.{field}")
     seen: dict[str, int] = {}
@@ -212,9 +247,7 @@ def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where
     return problems
 
 
-def _load_result(
-    root: Path, data: Mapping[str, Any], problems: list[str]
-) -> tuple[dict[str, Any] | None, str]:
+def _load_result(root: Path, data: Mapping[str, Any], problems: list[str]) -> tuple[dict[str, Any] | None, str]:
     """The result block and the prefix its problems are reported under."""
     if "result" in data:
         return data["result"], "$.result"
@@ -232,11 +265,11 @@ def _load_result(
     return (None if found else result), prefix
 
 
-def validate_submission(path: Path, root: Path, registry: Mapping[str, int] | None = None) -> ValidSubmission:
+def validate_submission(path: Path, root: Path, registry: Registry | None = None) -> ValidSubmission:
     """Check one submission file against SPEC §9; return it parsed or raise :class:`InvalidSubmissionError`.
 
     ``root`` is the repository root every path in the submission is relative to; ``registry`` maps
-    scenario names to their registered version (default: :func:`registered_versions`).
+    scenario names to what is registered now (default: :func:`registered_scenarios`).
     """
     root = Path(root)
     try:
@@ -251,9 +284,7 @@ def validate_submission(path: Path, root: Path, registry: Mapping[str, int] | No
         raise InvalidSubmissionError(rel_path, [f"$: {error}"]) from None
     problems = schema_problems(data, load_schema("submission"))
     if isinstance(data, dict) and ("result" in data) == ("result_file" in data):
-        problems.append(
-            "$: needs exactly one of 'result' (embedded) and 'result_file' (a path with its sha256)"
-        )
+        problems.append("$: needs exactly one of 'result' (embedded) and 'result_file' (a path with its sha256)")
     if problems:
         raise InvalidSubmissionError(rel_path, problems)
 
@@ -263,20 +294,21 @@ def validate_submission(path: Path, root: Path, registry: Mapping[str, int] | No
     if result is None:
         raise InvalidSubmissionError(rel_path, problems)
 
-    registry = registered_versions() if registry is None else registry
+    registry = registered_scenarios() if registry is None else registry
     for field in ("agents", "logs"):
         for index, entry in enumerate(result[field]):
             _check_file(root, entry, f"{where}.{field}[{index}]", problems)
     problems += _check_scenario(result["scenario"], f"{where}.scenario", registry)
+    name = scenario_name(result["scenario"])
+    problems += _check_evaluation(result, where, name in registry and registry[name].randomised)
     problems += _check_consistency(data, result, where)
     if problems:
         raise InvalidSubmissionError(rel_path, problems)
-    name = scenario_name(result["scenario"])
     return ValidSubmission(
         rel_path=rel_path,
         sha256=sha256_file(Path(path)),
         data=data,
         result=result,
         scenario_name=name,
-        current_version=registry[name],
+        current_version=registry[name].version,
     )

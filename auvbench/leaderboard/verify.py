@@ -1,11 +1,12 @@
 """``verify``: re-evaluate a submission's agents and Monitor logs and compare with its claims (SPEC §9).
 
 The agents are loaded by the evaluator's safe loader (weights only, into an allow-listed policy; nothing is
-unpickled). Every number under the result's ``metrics`` and ``per_agent`` blocks is compared with the number
-the re-evaluation gives:
+unpickled). Every value of the result (scenario layout, evaluation settings, agents' algorithms, the logs'
+convergence, every per-agent and per-episode number, every metric) is compared with what the re-evaluation
+gives:
 
-- deterministic evaluations (``evaluation.deterministic`` true) must reproduce exactly, up to float rounding:
-  ``|claimed - recomputed| <= 1e-9 * max(1, |claimed|)``;
+- deterministic evaluations (``evaluation.deterministic`` true) must reproduce exactly: integers equal,
+  floats within 2e-6 (the evaluator rounds its JSON to 6 decimals; this absorbs a last-digit flip);
 - stochastic evaluations within ``max(0.05, 0.05 * |claimed|)`` for every number, counts included.
 
 Integers, booleans, strings, nulls and list lengths must match in both cases. A submission is ``verified``
@@ -14,15 +15,19 @@ only when nothing differs; the file never says so itself.
 
 from __future__ import annotations
 
+import json
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auvbench.leaderboard.validate import ValidSubmission
+from auvbench.leaderboard.validate import ValidSubmission, resolve_inside
 
-COMPARED_BLOCKS = ("metrics", "per_agent")
+COMPARED_BLOCKS = ("metrics", "per_agent", "logs", "agents", "evaluation", "scenario")
+"""Every block of the result except ``schema_version`` and ``auvbench`` (the code that re-evaluates);
+metrics first, so the first differences named are the leaderboard's numbers."""
+SHOWN_DIFFERENCES = 10
 FILE_KEYS = frozenset({"path", "sha256"})
 
 Evaluator = Callable[[Mapping[str, Any], Path], dict[str, Any]]
@@ -42,7 +47,8 @@ class Tolerance:
         return f"relative {self.relative:g}, absolute {self.absolute:g}"
 
 
-EXACT = Tolerance(relative=1e-9, absolute=1e-9)
+EXACT = Tolerance(relative=0.0, absolute=2e-6)
+"""Deterministic evaluations: equal up to two units of the 6th decimal the evaluator's JSON keeps."""
 STOCHASTIC = Tolerance(relative=0.05, absolute=0.05)
 
 
@@ -57,7 +63,10 @@ class Verification:
     def summary(self) -> str:
         if self.verified:
             return f"re-evaluated: every metric agrees (tolerance {self.tolerance.describe()})"
-        return "re-evaluation differs: " + "; ".join(self.differences)
+        shown = list(self.differences[:SHOWN_DIFFERENCES])
+        if len(self.differences) > SHOWN_DIFFERENCES:
+            shown.append(f"and {len(self.differences) - SHOWN_DIFFERENCES} more")
+        return "not verified: " + "; ".join(shown)
 
 
 def tolerance_for(result: Mapping[str, Any]) -> Tolerance:
@@ -120,8 +129,13 @@ def verify_submission(submission: ValidSubmission, root: Path, evaluator: Evalua
             ),
             tolerance=tolerance_for(claimed),
         )
-    recomputed = evaluator(claimed, Path(root))
     tolerance = tolerance_for(claimed)
+    try:
+        recomputed = evaluator(claimed, Path(root))
+    except Exception as error:  # untrusted agents can fail the evaluator in many ways: report, not crash
+        # Files are named relative to the root: the leaderboard must not depend on where it is checked out.
+        reason = " ".join(str(error).split()).replace(f"{Path(root).resolve()}/", "") or type(error).__name__
+        return Verification(False, (f"re-evaluation failed: {reason}",), tolerance)
     differences = []
     for block in COMPARED_BLOCKS:
         differences += compare(claimed[block], recomputed.get(block), tolerance, block)
@@ -129,5 +143,40 @@ def verify_submission(submission: ValidSubmission, root: Path, evaluator: Evalua
 
 
 def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
-    """Re-run the evaluator on the agents and logs a result names (placeholder until the evaluator lands)."""
-    raise NotImplementedError("the evaluator (auvbench.evaluate) is not available yet")
+    """Re-run the evaluator exactly as ``python -m auvbench.evaluate`` would for the result's runs.
+
+    The agents are read with the evaluator's safe loader only (never ``trust``): weights into an
+    allow-listed policy, nothing unpickled. The scenario, reset seeds, env kwargs and claimed ``algo``
+    come from the result; the answer is rounded like the evaluator's JSON output.
+    """
+    import gymnasium as gym
+
+    from auvbench.evaluate import build_result, evaluate_policy, load_agent
+    from auvbench.evaluate.result import AgentInfo, dumps_result
+    from auvbench.scenarios import get
+
+    root = Path(root)
+    scenario = get(result["scenario"]["id"])
+    evaluation = result["evaluation"]
+    env_kwargs = dict(evaluation["env_kwargs"])
+    env = gym.make(scenario.gym_id, **env_kwargs)
+    observation_space, action_space = env.observation_space, env.action_space
+    env.close()
+    evaluations, infos = [], []
+    for agent in result["agents"]:
+        loaded = load_agent(
+            resolve_inside(root, agent["path"]), observation_space, action_space, algo=agent.get("algo")
+        )
+        evaluations.append(
+            evaluate_policy(
+                loaded.policy,
+                scenario,
+                seeds=evaluation["seeds"],
+                env_kwargs=env_kwargs,
+                deterministic=evaluation["deterministic"],
+                progress=False,
+            )
+        )
+        infos.append(AgentInfo(agent["path"], loaded.sha256, loaded.algo))
+    logs = [resolve_inside(root, log["path"]) for log in result["logs"]]
+    return json.loads(dumps_result(build_result(evaluations, infos, logs)))

@@ -4,15 +4,16 @@ from __future__ import annotations
 
 import hashlib
 import json
+import struct
+import zlib
 from pathlib import Path
 from typing import Any
 
 from auvbench.leaderboard.build import TABLE_END, TABLE_START
+from auvbench.leaderboard.validate import Registered
 
-REGISTRY = {"SingleObstacle": 0, "MultiObstacle": 0}
-README_TEXT = (
-    f"# Leaderboard\n\nIntro kept as is.\n\n{TABLE_START}\nold table\n{TABLE_END}\n\nFooter kept too.\n"
-)
+REGISTRY = {"SingleObstacle": Registered(0, randomised=False), "RandomStatic": Registered(0, randomised=True)}
+README_TEXT = f"# Leaderboard\n\nIntro kept as is.\n\n{TABLE_START}\nold table\n{TABLE_END}\n\nFooter kept too.\n"
 
 
 def write_file(root: Path, rel: str, content: bytes) -> dict[str, str]:
@@ -23,6 +24,20 @@ def write_file(root: Path, rel: str, content: bytes) -> dict[str, str]:
     return {"path": rel, "sha256": hashlib.sha256(content).hexdigest()}
 
 
+def tiny_png(shade: int) -> bytes:
+    """A real 24x16 RGB PNG of one colour (``shade`` picks it), so pages can show a figure."""
+    row = b"\x00" + bytes([(40 * shade) % 256, 120, 200]) * 24
+    chunks = [
+        (b"IHDR", struct.pack(">IIBBBBB", 24, 16, 8, 2, 0, 0, 0)),
+        (b"IDAT", zlib.compress(row * 16)),
+        (b"IEND", b""),
+    ]
+    body = b"".join(
+        struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data)) for kind, data in chunks
+    )
+    return b"\x89PNG\r\n\x1a\n" + body
+
+
 def result_block(root: Path, folder: str, n_runs: int = 3, success_count: int = 2) -> dict[str, Any]:
     """An evaluator result block whose agents and Monitor logs exist under ``root/folder``."""
     agents = [
@@ -30,32 +45,45 @@ def result_block(root: Path, folder: str, n_runs: int = 3, success_count: int = 
         for i in range(n_runs)
     ]
     logs = [
-        write_file(
-            root,
-            f"{folder}/seed{i}/monitor.csv",
-            f'#{{"t_start": 0}}\nr,l,t,is_success\n-5,{i + 9},0.1,True\n'.encode(),
-        )
+        {
+            **write_file(root, f"{folder}/seed{i}/monitor.csv", f"monitor {folder} {i}".encode()),
+            "episodes": 500,
+            "total_steps": 60_000 + i,
+            "steps_to_convergence": 1000 * (i + 1),
+        }
         for i in range(n_runs)
     ]
     return {
         "schema_version": 1,
-        "scenario": {"id": "SingleObstacle", "version": 0},
+        "scenario": {
+            "id": "auvbench/SingleObstacle-v0",
+            "name": "SingleObstacle",
+            "version": 0,
+            "randomised": False,
+            "layout": {"target": [95.0, 0.0]},
+        },
         "auvbench": {"version": "0.1.0", "commit": "0123456789abcdef0123456789abcdef01234567"},
-        "evaluation": {"seeds": [0], "episodes_per_agent": 1, "deterministic": True, "env_kwargs": {}},
+        "evaluation": {"seeds": [10_000], "episodes_per_agent": 1, "deterministic": True, "env_kwargs": {}},
         "agents": agents,
         "logs": logs,
         "per_agent": [
-            {"final_success": float(i < success_count), "steps_to_convergence": 1000 * (i + 1)}
+            {"path": agents[i]["path"], "algo": "sac", "final_success": float(i < success_count), "mean_return": -50.0}
             for i in range(n_runs)
         ],
         "metrics": {
             "n_runs": n_runs,
             "success_count": success_count,
             "mean_min_distance": [4.5],
+            "mean_min_clearance": 3.0,
             "median_steps_to_convergence": 2000.0,
             "iqm_final_success": {"value": success_count / n_runs, "ci95": [0.0, 1.0]},
             "iqm_return": {"value": -50.0, "ci95": [-60.0, -40.0]},
-            "learning_curve": {"steps": [0, 100], "mean": [-1.0, -0.5], "ci95": [[-1.2, -0.8], [-0.7, -0.3]]},
+            "learning_curve": {
+                "episodes": [1, 2],
+                "mean": [-1.0, -0.5],
+                "ci95_low": [-1.2, -0.7],
+                "ci95_high": [-0.8, -0.3],
+            },
         },
     }
 
@@ -65,7 +93,7 @@ def submission(root: Path, name: str, **metrics: Any) -> dict[str, Any]:
     folder = f"leaderboard/submissions/{name.lower()}"
     result = result_block(root, folder)
     result["metrics"].update(metrics)
-    figure = write_file(root, f"{folder}/learning_curve.png", b"\x89PNG fake " + name.encode())
+    figure = write_file(root, f"{folder}/learning_curve.png", tiny_png(len(name)))
     return {
         "schema_version": 1,
         "method": {"name": name, "description": f"{name}, trained with the event-triggered reward"},

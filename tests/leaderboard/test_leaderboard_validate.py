@@ -12,7 +12,8 @@ from leaderboard_helpers import REGISTRY, save, write_file
 from auvbench.leaderboard.__main__ import main
 from auvbench.leaderboard.validate import (
     InvalidSubmissionError,
-    registered_versions,
+    Registered,
+    registered_scenarios,
     resolve_inside,
     validate_submission,
 )
@@ -34,11 +35,10 @@ def test_valid_submission_passes(repo, make_submission):
 
 
 def test_registry_comes_from_the_scenarios_package():
-    versions = registered_versions()
-    assert versions["SingleObstacle"] == 0
-    assert {"SingleObstacle", "MultiObstacle", "DynamicObstacle", "RandomStatic", "RandomDynamic"} <= set(
-        versions
-    )
+    versions = registered_scenarios()
+    assert versions["SingleObstacle"] == Registered(0, randomised=False)
+    assert versions["RandomStatic"] == Registered(0, randomised=True)
+    assert {"SingleObstacle", "MultiObstacle", "DynamicObstacle", "RandomStatic", "RandomDynamic"} <= set(versions)
 
 
 def test_referenced_result_file_is_checked_and_loaded(repo, make_submission):
@@ -52,9 +52,7 @@ def test_referenced_result_file_is_checked_and_loaded(repo, make_submission):
     assert validate_submission(path, repo, REGISTRY).result["metrics"]["success_count"] == 2
     (repo / "leaderboard/submissions/et-sac/result.json").write_text("{}")
     lines = problems_of(path, repo)
-    assert lines[0].startswith(
-        "$.result_file.sha256: 'leaderboard/submissions/et-sac/result.json' has sha256"
-    )
+    assert lines[0].startswith("$.result_file.sha256: 'leaderboard/submissions/et-sac/result.json' has sha256")
 
 
 def test_result_file_content_is_schema_checked(repo, make_submission):
@@ -64,16 +62,13 @@ def test_result_file_content_is_schema_checked(repo, make_submission):
         data["result_file"] = write_file(repo, "leaderboard/r.json", json.dumps(result).encode())
 
     path, _ = make_submission(edit=reference)
-    assert problems_of(path, repo) == [
-        "leaderboard/r.json: $.metrics.n_runs: 'three' is not of type 'integer'"
-    ]
+    assert problems_of(path, repo) == ["leaderboard/r.json: $.metrics.n_runs: 'three' is not of type 'integer'"]
 
 
 def test_both_or_neither_result_forms_are_refused(repo, make_submission):
     path, _ = make_submission(edit=lambda d: d.update(result_file={"path": "x.json", "sha256": "0" * 64}))
-    assert (
-        "$: needs exactly one of 'result' (embedded) and 'result_file' (a path with its sha256)"
-        in problems_of(path, repo)
+    assert "$: needs exactly one of 'result' (embedded) and 'result_file' (a path with its sha256)" in problems_of(
+        path, repo
     )
     path, _ = make_submission(edit=lambda d: d.pop("result"))
     assert problems_of(path, repo) == [
@@ -86,9 +81,7 @@ def test_edited_agent_fails_its_sha256(repo, make_submission):
     agent = repo / data["result"]["agents"][1]["path"]
     agent.write_bytes(b"a different agent")
     [line] = problems_of(path, repo)
-    assert line.startswith(
-        "$.result.agents[1].sha256: 'leaderboard/submissions/et-sac/seed1/agent.zip' has sha256 "
-    )
+    assert line.startswith("$.result.agents[1].sha256: 'leaderboard/submissions/et-sac/seed1/agent.zip' has sha256 ")
     assert line.endswith(f"the submission says {data['result']['agents'][1]['sha256']}")
 
 
@@ -135,12 +128,9 @@ def test_resolve_inside_accepts_a_plain_relative_path(tmp_path):
 def test_unregistered_scenario_and_version(repo, make_submission):
     path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="Maze"))
     assert problems_of(path, repo) == [
-        "$.result.scenario.id: 'Maze' is not a registered scenario "
-        "(registered: MultiObstacle, SingleObstacle)"
+        "$.result.scenario.id: 'Maze' is not a registered scenario (registered: RandomStatic, SingleObstacle)"
     ]
-    path, _ = make_submission(
-        edit=lambda d: d["result"]["scenario"].update(id="auvbench/SingleObstacle-v3", version=3)
-    )
+    path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="auvbench/SingleObstacle-v3", version=3))
     assert problems_of(path, repo) == [
         "$.result.scenario.version: 3 is not registered (SingleObstacle is at version 0)"
     ]
@@ -151,10 +141,43 @@ def test_unregistered_scenario_and_version(repo, make_submission):
 
 
 def test_inconsistent_metrics_each_get_a_line(repo, make_submission):
-    path, _ = make_submission(success_count=4, iqm_return={"value": -70.0, "ci95": [-60.0, -40.0]})
+    path, _ = make_submission(success_count=4, iqm_return={"value": -50.0, "ci95": [-40.0, -60.0]})
     assert problems_of(path, repo) == [
         "$.result.metrics.success_count: 4 is more than n_runs = 3",
-        "$.result.metrics.iqm_return.ci95: [-60.0, -40.0] does not contain value -70.0",
+        "$.result.metrics.iqm_return.ci95: [-40.0, -60.0] has its low end above its high end",
+    ]
+
+
+def test_protocol_episodes_must_match_the_monitor_logs(repo, make_submission):
+    path, _ = make_submission(edit=lambda d: d["result"]["logs"][2].update(episodes=480))
+    assert problems_of(path, repo) == [
+        "$.result.logs[2].episodes: 480, but $.protocol.episodes says 500 training episodes per run"
+    ]
+    budget = {"name": "budget", "episodes": None, "timesteps": 100_000}
+    path, _ = make_submission(edit=lambda d: d.update(protocol=budget))
+    assert validate_submission(path, repo, REGISTRY).data["protocol"] == budget
+
+
+def test_env_kwargs_may_not_change_the_registered_task(repo, make_submission):
+    path, _ = make_submission(edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(max_episode_steps=900))
+    assert problems_of(path, repo) == [
+        "$.result.evaluation.env_kwargs.max_episode_steps: 900: gymnasium.make's own argument, not allowed on "
+        "the leaderboard (it changes the registered task)"
+    ]
+
+
+def test_random_scenarios_are_evaluated_on_held_out_seeds(repo, make_submission):
+    def random_scenario(data):
+        data["result"]["scenario"].update(id="auvbench/RandomStatic-v0", name="RandomStatic", randomised=True)
+        data["result"]["evaluation"].update(seeds=[10_000, 42, 7], episodes_per_agent=3)
+
+    path, _ = make_submission(edit=random_scenario)
+    assert problems_of(path, repo) == [
+        "$.result.evaluation.seeds: [42, 7] are not held-out test seeds (10000-10999, SPEC §5)"
+    ]
+    path, _ = make_submission(edit=lambda d: d["result"]["evaluation"].update(episodes_per_agent=2))
+    assert problems_of(path, repo) == [
+        "$.result.evaluation.episodes_per_agent: 2, but $.result.evaluation.seeds has 1 seeds"
     ]
 
 
@@ -237,7 +260,7 @@ def test_cli_validate_exit_status_and_lines(repo, make_submission, capsys):
     good, _ = make_submission("Good")
     bad, _ = make_submission("Bad", success_count=7)
     assert main(["validate", str(good), "--root", str(repo)]) == 0
-    assert "valid: leaderboard/submissions/good.json (SingleObstacle, 3 runs)" in capsys.readouterr().out
+    assert "valid: leaderboard/submissions/good.json (auvbench/SingleObstacle-v0, 3 runs)" in capsys.readouterr().out
     assert main(["validate", str(good), str(bad), "--root", str(repo)]) == 1
     assert capsys.readouterr().err.splitlines() == [
         "leaderboard/submissions/bad.json: $.result.metrics.success_count: 7 is more than n_runs = 3"

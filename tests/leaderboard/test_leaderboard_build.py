@@ -1,0 +1,220 @@
+"""``build`` and ``check``: deterministic, ranked, generated from submissions only (SPEC §9)."""
+
+from __future__ import annotations
+
+import copy
+import json
+import os
+
+import pytest
+from leaderboard_helpers import REGISTRY
+
+from auvbench.leaderboard.__main__ import main
+from auvbench.leaderboard.build import (
+    LEADERBOARD_JSON,
+    PAGE,
+    README,
+    BuildError,
+    build_leaderboard,
+    plan,
+    stale_outputs,
+    task_name,
+    write_atomic,
+    write_outputs,
+)
+from auvbench.leaderboard.validate import Registered
+
+# (name, success_count, mean_min_distance, median steps) -> expected rank, worked out by hand:
+# more successes first; then the larger distance to the closest obstacle; then fewer steps; null last.
+RANKING_CASE = [
+    ("Alpha", 2, [4.0, 5.0], 3000.0, 4),
+    ("Bravo", 3, [2.5], 9000.0, 1),
+    ("Charlie", 2, [4.5], 5000.0, 2),
+    ("Delta", 2, [4.0], 1000.0, 3),
+    ("Echo", 2, [6.0, 4.0], 3000.0, 4),
+    ("Foxtrot", 2, [4.0], None, 6),
+]
+
+
+def make_ranking_case(make_submission):
+    for name, successes, distance, steps, _ in RANKING_CASE:
+        make_submission(
+            name,
+            success_count=successes,
+            mean_min_distance=distance,
+            median_steps_to_convergence=steps,
+        )
+
+
+def test_rank_by_success_then_distance_then_steps(repo, make_submission):
+    make_ranking_case(make_submission)
+    entries = build_leaderboard(repo, REGISTRY)["entries"]
+    assert [(e["method"]["name"], e["rank"]) for e in entries] == [
+        ("Bravo", 1),
+        ("Charlie", 2),
+        ("Delta", 3),
+        ("Alpha", 4),
+        ("Echo", 4),
+        ("Foxtrot", 6),
+    ]
+    alpha = entries[3]
+    assert alpha["metrics"]["min_distance"] == 4.0
+    assert alpha["task"] == "auvbench/SingleObstacle-v0"
+    assert alpha["verified"] is False
+    assert alpha["verification"] == "not re-evaluated (built without verification)"
+    assert alpha["submission"]["path"] == "leaderboard/submissions/alpha.json"
+
+
+def test_build_is_deterministic_and_stably_formatted(repo, make_submission):
+    make_ranking_case(make_submission)
+    first = plan(repo, REGISTRY).outputs
+    second = plan(repo, REGISTRY).outputs
+    assert first == second
+    text = first[LEADERBOARD_JSON]
+    document = json.loads(text)
+    assert text == json.dumps(document, sort_keys=True, indent=2, ensure_ascii=False) + "\n"
+    assert document["schema_version"] == 1
+
+
+def test_readme_table_is_regenerated_between_the_markers(repo, make_submission):
+    make_ranking_case(make_submission)
+    readme = plan(repo, REGISTRY).outputs[README]
+    assert readme.startswith("# Leaderboard\n\nIntro kept as is.\n\n")
+    assert readme.endswith("\n\nFooter kept too.\n")
+    assert "old table" not in readme
+    assert "### `auvbench/SingleObstacle-v0`" in readme
+    assert (
+        "| 1 | Bravo | 3/3 | 2.50 | 9000 | 0.67 [0.00, 1.00] | -50.00 [-60.00, -40.00] | paper (500 episodes) "
+        "| no | Ada Lovelace | 2026-12-01 |"
+    ) in readme
+    assert "| 4 | Alpha | 2/3 | 4.00 (4.00, 5.00) | 3000 |" in readme
+    assert "| 6 | Foxtrot | 2/3 | 4.00 | — |" in readme
+
+
+def test_readme_without_markers_is_an_error(repo, make_submission):
+    make_submission()
+    (repo / README).write_text("# Leaderboard\n")
+    with pytest.raises(BuildError, match=r"leaderboard/README\.md: needs the lines"):
+        plan(repo, REGISTRY)
+
+
+def test_no_submissions_gives_an_empty_leaderboard(repo):
+    result = plan(repo, REGISTRY)
+    assert result.leaderboard["entries"] == []
+    assert "No submissions yet" in result.outputs[README]
+
+
+def test_check_finds_hand_edits(repo, make_submission):
+    make_submission("Bravo")
+    outputs = plan(repo, REGISTRY).outputs
+    write_outputs(repo, outputs)
+    assert stale_outputs(repo, plan(repo, REGISTRY).outputs) == []
+    path = repo / LEADERBOARD_JSON
+    path.write_text(path.read_text().replace('"success_count": 2', '"success_count": 3'))
+    (repo / PAGE).unlink()
+    assert stale_outputs(repo, plan(repo, REGISTRY).outputs) == [
+        "leaderboard/leaderboard.json: differs from what `python -m auvbench.leaderboard build` produces",
+        "leaderboard/index.html: missing; run `python -m auvbench.leaderboard build`",
+    ]
+
+
+def test_cli_build_then_check(repo, make_submission, capsys):
+    make_submission("Bravo")
+    assert main(["check", "--root", str(repo)]) == 1
+    assert "leaderboard/leaderboard.json: missing" in capsys.readouterr().err
+    assert main(["build", "--root", str(repo)]) == 0
+    entry = json.loads((repo / LEADERBOARD_JSON).read_text())["entries"][0]
+    # The fixture's agents are not real zips: the real re-evaluation refuses them, so not verified.
+    assert entry["verified"] is False
+    assert entry["verification"] == (
+        "not verified: re-evaluation failed: leaderboard/submissions/bravo/seed0/agent.zip: refused: "
+        "not a readable zip file (File is not a zip file)"
+    )
+    assert main(["check", "--root", str(repo)]) == 0
+    readme = repo / README
+    readme.write_text(readme.read_text().replace("| 1 | Bravo |", "| 1 | Bravo (best) |"))
+    capsys.readouterr()
+    assert main(["check", "--root", str(repo)]) == 1
+    assert capsys.readouterr().err.splitlines() == [
+        "leaderboard/README.md: differs from what `python -m auvbench.leaderboard build` produces"
+    ]
+
+
+def test_an_invalid_submission_stops_the_build(repo, make_submission):
+    make_submission("Good")
+    make_submission("Bad", success_count=9)
+    with pytest.raises(BuildError) as caught:
+        build_leaderboard(repo, REGISTRY)
+    assert caught.value.problems == [
+        "leaderboard/submissions/bad.json: $.result.metrics.success_count: 9 is more than n_runs = 3"
+    ]
+
+
+def test_a_version_bump_retires_old_entries(repo, make_submission):
+    def at_version_1(data):
+        data["result"]["scenario"].update(id="auvbench/SingleObstacle-v1", version=1)
+
+    make_submission("Old")
+    make_submission("New", edit=at_version_1, success_count=0)
+    bumped = {**REGISTRY, "SingleObstacle": Registered(1, randomised=False)}
+    result = plan(repo, bumped)
+    entries = result.leaderboard["entries"]
+    assert [(e["method"]["name"], e["scenario"]["version"], e["retired"], e["rank"]) for e in entries] == [
+        ("New", 1, False, 1),
+        ("Old", 0, True, None),
+    ]
+    readme = result.outputs[README]
+    assert readme.index("### `auvbench/SingleObstacle-v1`") < readme.index("### Retired entries")
+    assert "| Old | auvbench/SingleObstacle-v0 | 2/3 |" in readme
+
+
+def test_env_kwargs_make_a_separate_task(repo, make_submission):
+    make_submission("Plain", success_count=1)
+    make_submission("Oracle", edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(observation="oracle"))
+    entries = build_leaderboard(repo, REGISTRY)["entries"]
+    assert [(e["method"]["name"], e["task"], e["rank"]) for e in entries] == [
+        ("Plain", "auvbench/SingleObstacle-v0", 1),
+        ("Oracle", "auvbench/SingleObstacle-v0 observation=oracle", 1),
+    ]
+    assert task_name("auvbench/X-v0", {"current": [0.2, 1.5], "reward": "plain"}) == (
+        "auvbench/X-v0 current=[0.2, 1.5] reward=plain"
+    )
+
+
+def test_submitted_text_cannot_inject_markup(repo, make_submission):
+    make_submission("Mallory", edit=lambda d: d["submitter"].update(name="<script>alert(1)</script> | x"))
+    outputs = plan(repo, REGISTRY).outputs
+    assert "| &lt;script&gt;alert(1)&lt;/script&gt; \\| x |" in outputs[README]
+    assert "<script>alert" not in outputs[PAGE]
+    assert "&lt;script&gt;alert(1)&lt;/script&gt; | x" in outputs[PAGE]
+
+
+def test_verification_by_an_evaluator_sets_verified(repo, make_submission):
+    _, data = make_submission("Bravo")
+    honest = build_leaderboard(repo, REGISTRY, evaluator=lambda result, root: copy.deepcopy(data["result"]))
+    assert honest["entries"][0]["verified"] is True
+    assert honest["entries"][0]["verification"].startswith("re-evaluated: every metric agrees")
+
+    def fewer_successes(result, root):
+        recomputed = copy.deepcopy(data["result"])
+        recomputed["metrics"]["success_count"] = 1
+        return recomputed
+
+    edited = build_leaderboard(repo, REGISTRY, evaluator=fewer_successes)["entries"][0]
+    assert edited["verified"] is False
+    assert edited["verification"] == "not verified: metrics.success_count: claimed 2, re-evaluated 1"
+
+
+def test_write_atomic_replaces_whole_files_only(tmp_path, monkeypatch):
+    target = tmp_path / "leaderboard.json"
+    write_atomic(target, "old\n")
+    assert target.read_text() == "old\n"
+
+    def failing_replace(source, destination):
+        raise OSError("disk full")
+
+    monkeypatch.setattr(os, "replace", failing_replace)
+    with pytest.raises(OSError, match="disk full"):
+        write_atomic(target, "new\n")
+    assert target.read_text() == "old\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["leaderboard.json"]
