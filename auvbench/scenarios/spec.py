@@ -223,8 +223,13 @@ class ScenarioSpec:
         if not isinstance(self.name, str) or not self.name:
             raise ValueError(f"scenario: name must be a non-empty string, got {self.name!r}")
         owner = f"scenario {self.name}"
-        obstacles = tuple(Obstacle(**o) if isinstance(o, dict) else o for o in self.obstacles)
-        object.__setattr__(self, "obstacles", obstacles)
+        obstacles = []
+        for i, obstacle in enumerate(self.obstacles, start=1):
+            try:
+                obstacles.append(Obstacle(**obstacle) if isinstance(obstacle, dict) else obstacle)
+            except (TypeError, ValueError) as error:
+                raise type(error)(f"{owner}: obstacle {i}: {error}") from error
+        object.__setattr__(self, "obstacles", tuple(obstacles))
         if isinstance(self.arena, dict):
             object.__setattr__(self, "arena", Arena(**self.arena))
         if isinstance(self.perturbations, dict):

@@ -1,0 +1,109 @@
+"""Eq. 10-16 against hand-computed cases, on the functions and on a world."""
+
+import math
+
+import pytest
+
+from auvbench.dynamics import get_model
+from auvbench.reward import (
+    RewardConfig,
+    event_reward,
+    normalised_target_distance,
+    obstacle_gain,
+    obstacle_reward,
+    reward_terms,
+    target_reward,
+    total_reward,
+)
+from auvbench.scenarios import get
+from auvbench.world import World
+
+DIAGONAL = math.hypot(110.0, 40.0)  # 117.047 m: the paper arena's largest |x| and |y|
+
+
+def test_normalised_target_distance():
+    """Eq. 10 at the start of a paper scenario: 95 / (117.047 - 1)."""
+    assert normalised_target_distance(95.0, 110.0, 40.0, 1.0) == pytest.approx(95.0 / (DIAGONAL - 1.0))
+    assert normalised_target_distance(95.0, 110.0, 40.0, 1.0) == pytest.approx(0.818633, abs=1e-6)
+
+
+def test_target_reward():
+    """Eq. 11: r_t = -k_t (rho_bar_t + |psi - oh| / pi)."""
+    assert target_reward(0.5, 0.8, 0.0, 0.0) == pytest.approx(-0.4)
+    assert target_reward(0.5, 0.8, math.pi / 2, 0.0) == pytest.approx(-0.5 * (0.8 + 0.5))
+    # the heading error is wrapped: 350 deg off is 10 deg off
+    assert target_reward(0.5, 0.0, math.radians(350.0), 0.0) == pytest.approx(-0.5 * 10.0 / 180.0)
+
+
+def test_obstacle_gain_and_reward():
+    """Eq. 13-14 with the paper's k_o1 = 0.05, k_o2 = 0.35."""
+    assert obstacle_gain(0.05, 0.35, 1.0) == pytest.approx(0.4)
+    assert obstacle_gain(0.05, 0.35, 0.0) == pytest.approx(0.05)
+    assert obstacle_reward(0.4, 0.5, 0.25) == pytest.approx(-0.4 * (0.5 + 0.75))
+    assert obstacle_reward(0.05, 1.0, -1.0) == pytest.approx(0.0)
+
+
+def test_event_reward_once_and_per_step():
+    """Eq. 15: -5 on entering an unsafe zone (once by default, per step if asked), -20, -20, +15."""
+    once = RewardConfig()
+    terms = event_reward(once, entered_unsafe=False, inside_unsafe=True, collision=False, out_of_bounds=False,
+                         success=False)
+    assert terms["unsafe"] == 0.0
+    terms = event_reward(once, entered_unsafe=True, inside_unsafe=True, collision=True, out_of_bounds=False,
+                         success=False)
+    assert terms == {"unsafe": -5.0, "collision": -20.0, "out_of_bounds": 0.0, "success": 0.0}
+    per_step = RewardConfig(unsafe_penalty_mode="per_step")
+    terms = event_reward(per_step, entered_unsafe=False, inside_unsafe=True, collision=False, out_of_bounds=True,
+                         success=False)
+    assert terms == {"unsafe": -5.0, "collision": 0.0, "out_of_bounds": -20.0, "success": 0.0}
+    terms = event_reward(once, entered_unsafe=False, inside_unsafe=False, collision=False, out_of_bounds=False,
+                         success=True)
+    assert terms["success"] == 15.0
+
+
+def test_total_reward_is_the_sum():
+    """Eq. 16."""
+    assert total_reward({"target": -0.25, "obstacle": -0.5, "unsafe": -5.0}) == pytest.approx(-5.75)
+
+
+def _world_with_vehicle_at(x: float, y: float, psi: float) -> World:
+    world = World(get("SingleObstacle").layout(0), get_model("remus100"))
+    world.vehicle = world.vehicle._replace(x=x, y=y, psi=psi)
+    world.events = world._events(previous_unsafe=[False])
+    return world
+
+
+def test_reward_terms_inside_unsafe_zone():
+    """Vehicle at (41, 0) heading 0, obstacle (45, 0) of radius 1.5: rho = 4 m (detected and unsafe).
+
+    rho_bar_o = (4 - 1.5) / 4.5, alpha = 0, k_o = 0.4 -> r_o = -0.4 (0.4444 + 1);
+    rho_t = 54 m -> r_t = -0.5 * 54 / 116.047.
+    """
+    terms = reward_terms(RewardConfig(), _world_with_vehicle_at(41.0, 0.0, 0.0))
+    assert terms["obstacle"] == pytest.approx(-0.4 * ((1.0 - 2.5 / 4.5) + 1.0))
+    assert terms["target"] == pytest.approx(-0.5 * 54.0 / (DIAGONAL - 1.0))
+    assert terms["unsafe"] == -5.0  # entered from outside
+    plain = reward_terms(RewardConfig(mode="plain"), _world_with_vehicle_at(41.0, 0.0, 0.0))
+    assert plain["obstacle"] == pytest.approx(-0.05 * ((1.0 - 2.5 / 4.5) + 1.0))
+
+
+def test_reward_terms_detected_but_safe_and_abeam():
+    """Vehicle at (45, -5.5) heading 0: obstacle 5.5 m to starboard (alpha = +pi/2), detected, not unsafe."""
+    terms = reward_terms(RewardConfig(), _world_with_vehicle_at(45.0, -5.5, 0.0))
+    assert terms["obstacle"] == pytest.approx(-0.05 * ((1.0 - 4.0 / 4.5) + 0.5))
+    assert terms["unsafe"] == 0.0
+
+
+def test_reward_terms_nothing_detected():
+    terms = reward_terms(RewardConfig(), _world_with_vehicle_at(0.0, 0.0, 0.0))
+    assert terms["obstacle"] == 0.0
+    assert terms["target"] == pytest.approx(-0.5 * 95.0 / (DIAGONAL - 1.0))
+
+
+def test_reward_config_errors_name_the_field():
+    with pytest.raises(ValueError, match="reward mode"):
+        RewardConfig(mode="sparse")
+    with pytest.raises(ValueError, match="k_o2"):
+        RewardConfig(k_o2=-1.0)
+    with pytest.raises(TypeError, match="k_o3"):
+        RewardConfig.from_any({"k_o3": 1.0})
