@@ -1,0 +1,17 @@
+"""Tables in the README are generated from code; these tests keep them from drifting."""
+
+from pathlib import Path
+
+from auvbench.scenarios.table import scenario_table
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def _between(text: str, start: str, end: str) -> str:
+    head = text.index(start)
+    return text[text.index("\n", head) + 1 : text.index(end)].strip()
+
+
+def test_readme_scenario_table_is_generated():
+    text = README.read_text()
+    assert _between(text, "<!-- scenario-table:start", "<!-- scenario-table:end") == scenario_table()
