@@ -1,0 +1,69 @@
+"""evaluate_policy and its seeds (issue 4, SPEC §5: random scenarios use the held-out test seeds)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from auvbench.evaluate import evaluate_policy
+from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES, resolve_seeds
+from auvbench.scenarios import TEST_SEEDS, get
+
+
+def test_resolve_seeds_defaults() -> None:
+    assert resolve_seeds(get("SingleObstacle"), None, None) == [10_000]
+    assert resolve_seeds(get("RandomStatic"), None, None) == list(range(10_000, 10_000 + DEFAULT_RANDOM_EPISODES))
+    assert resolve_seeds(get("RandomStatic"), None, 3) == [10_000, 10_001, 10_002]
+    assert resolve_seeds(get("RandomStatic"), [5, 7], None) == [5, 7]
+
+
+@pytest.mark.parametrize(
+    ("seeds", "n", "message"),
+    [
+        ([], None, "seeds must not be empty"),
+        ([1, 2], 3, "n_episodes=3 but 2 seeds were given"),
+        (None, 0, "n_episodes must be an int >= 1, got 0"),
+        (None, len(TEST_SEEDS) + 1, "n_episodes must be <= 1000"),
+    ],
+)
+def test_resolve_seeds_errors(seeds, n, message) -> None:
+    with pytest.raises(ValueError, match=message):
+        resolve_seeds(get("RandomStatic"), seeds, n)
+
+
+def test_evaluate_policy_accepts_any_callable_and_is_deterministic() -> None:
+    calls = []
+
+    def turn(obs):
+        calls.append(obs.shape)
+        return [0.25]  # a plain list: any action the env accepts
+
+    first = evaluate_policy(turn, "auvbench/SingleObstacle-v0", progress=False)
+    second = evaluate_policy(turn, "SingleObstacle-v0", n_episodes=2, progress=False)
+    assert first.seeds == [10_000] and second.seeds == [10_000, 10_001]
+    np.testing.assert_array_equal(first.records[0].positions, second.records[1].positions)
+    assert calls[0] == (6,)
+    assert list(first.layout["obstacles"][0]["position"]) == [45.0, 0.0]
+    assert first.deterministic is True
+
+
+def test_random_scenario_draws_a_layout_per_test_seed() -> None:
+    evaluation = evaluate_policy(lambda obs: np.zeros(1), "auvbench/RandomStatic-v0", n_episodes=4, progress=False)
+    assert evaluation.seeds == [10_000, 10_001, 10_002, 10_003]
+    assert evaluation.layout is None
+    counts = {len(r.obstacle_radii) for r in evaluation.records}
+    radii = {tuple(r.obstacle_radii) for r in evaluation.records}
+    assert len(radii) == 4, f"four seeds gave only {len(radii)} layouts ({counts} obstacles)"
+
+
+def test_env_kwargs_reach_the_env() -> None:
+    shapes = []
+    evaluate_policy(
+        lambda obs: shapes.append(obs.shape) or np.zeros(1),
+        "MultiObstacle",
+        env_kwargs={"observation": "oracle"},
+        progress=False,
+    )
+    assert shapes[0] == (4 + 2 * 3,)  # oracle: every one of the 3 obstacles has a slot
+    with pytest.raises(ValueError, match="observation must be one of"):
+        evaluate_policy(lambda obs: np.zeros(1), "MultiObstacle", env_kwargs={"observation": "x"}, progress=False)
