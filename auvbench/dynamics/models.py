@@ -1,0 +1,106 @@
+"""Vehicle models chosen by name: ``get_model("remus100")``, ``get_model("nomoto")``."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from auvbench.dynamics import nomoto, remus100
+from auvbench.dynamics.nomoto import NomotoParams
+from auvbench.dynamics.remus100 import Remus100Params
+from auvbench.dynamics.state import VehicleState
+
+ModelParams = Remus100Params | NomotoParams
+
+
+@dataclass(frozen=True)
+class VehicleModel:
+    """A dynamics model with its parameters bound; every model has this interface."""
+
+    name: str
+    params: ModelParams
+    _kernel: Callable[..., tuple[float, ...]]
+    _batch: Callable[..., np.ndarray]
+    _coefficients: tuple
+
+    @property
+    def cruise_speed(self) -> float:
+        """Speed through the water with zero rudder, m/s."""
+        return self.params.cruise_speed
+
+    @property
+    def delta_max(self) -> float:
+        """Rudder saturation, rad."""
+        return self.params.delta_max
+
+    def initial_state(
+        self, x: float = 0.0, y: float = 0.0, psi: float = 0.0, current_xy: tuple[float, float] = (0.0, 0.0)
+    ) -> VehicleState:
+        """Straight-ahead cruise at (x, y, psi): surge at cruise speed through the water, r = delta = 0.
+
+        With a current the vehicle starts moving with the water (v_r = 0), so no transient is
+        started by the start itself; pass ``current_xy=(0, 0)`` to start at rest over ground in sway.
+        """
+        cos_psi = math.cos(psi)
+        sin_psi = math.sin(psi)
+        u_c = current_xy[0] * cos_psi + current_xy[1] * sin_psi
+        v_c = -current_xy[0] * sin_psi + current_xy[1] * cos_psi
+        return VehicleState(float(x), float(y), float(psi), self.params.cruise_speed + u_c, v_c, 0.0, 0.0)
+
+    def step(
+        self,
+        state: VehicleState,
+        rudder_command_rad: float,
+        current_xy: tuple[float, float] = (0.0, 0.0),
+        dt: float = 0.5,
+        substeps: int = 5,
+    ) -> VehicleState:
+        """Advance by ``dt`` s (RK4, ``substeps`` substeps) holding the rudder command (rad).
+
+        The command is saturated to +-delta_max; ``current_xy`` is the world-frame current, m/s.
+        """
+        p = self.params
+        return VehicleState._make(
+            self._kernel(
+                *state,
+                rudder_command_rad,
+                current_xy[0],
+                current_xy[1],
+                dt,
+                substeps,
+                p.delta_max,
+                p.t_delta,
+                self._coefficients,
+            )
+        )
+
+    def step_batch(
+        self,
+        states: np.ndarray,
+        commands: np.ndarray,
+        current_xy: np.ndarray | tuple[float, float] = (0.0, 0.0),
+        dt: float = 0.5,
+        substeps: int = 5,
+    ) -> np.ndarray:
+        """:meth:`step` for states (N, 7), commands (N,) and current (N, 2) or (2,); returns (N, 7)."""
+        return self._batch(states, commands, current_xy, dt, substeps, self.params)
+
+
+_MODULES = {remus100.NAME: (remus100, Remus100Params), nomoto.NAME: (nomoto, NomotoParams)}
+
+MODEL_NAMES: tuple[str, ...] = tuple(_MODULES)
+
+
+def get_model(name: str, params: ModelParams | None = None) -> VehicleModel:
+    """The model called ``name`` with default parameters, or with ``params`` of its own type."""
+    if name not in _MODULES:
+        raise ValueError(f"unknown dynamics model {name!r}; valid names: {', '.join(MODEL_NAMES)}")
+    module, params_type = _MODULES[name]
+    if params is None:
+        params = module.DEFAULT_PARAMS
+    elif not isinstance(params, params_type):
+        raise ValueError(f"dynamics model {name!r} takes {params_type.__name__}, got {type(params).__name__}")
+    return VehicleModel(name, params, module.step_kernel, module.step_batch, params.coefficients())
