@@ -115,9 +115,7 @@ class EREReplayBuffer(ReplayBuffer):
             self.last_window = n_stored
         else:
             if self.round_step >= self.round_length:
-                raise RuntimeError(
-                    f"EREReplayBuffer.sample: round of {self.round_length} updates already used up"
-                )
+                raise RuntimeError(f"EREReplayBuffer.sample: round of {self.round_length} updates already used up")
             self.round_step += 1
             self.last_window = ere_window(n_stored, self.round_step, self.round_length, self.eta, self.c_min)
         return self._get_samples(self.recent_indices(self.last_window, batch_size), env=env)

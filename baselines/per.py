@@ -238,9 +238,7 @@ class PERSAC(SAC):
                 target_q_values = replay_data.rewards + (1 - replay_data.dones) * discounts * next_q_values
 
             current_q_values = self.critic(replay_data.observations, replay_data.actions)
-            critic_loss, mean_td = weighted_critic_loss(
-                current_q_values, target_q_values, replay_data.weights
-            )
+            critic_loss, mean_td = weighted_critic_loss(current_q_values, target_q_values, replay_data.weights)
             critic_losses.append(critic_loss.item())
 
             self.critic.optimizer.zero_grad()

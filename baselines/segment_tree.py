@@ -43,9 +43,7 @@ class SegmentTree:
         """
         indices = np.asarray(indices, dtype=np.int64)
         if indices.size and (indices.min() < 0 or indices.max() >= self.capacity):
-            raise IndexError(
-                f"leaf indices must be in [0, {self.capacity}), got {indices.min()}…{indices.max()}"
-            )
+            raise IndexError(f"leaf indices must be in [0, {self.capacity}), got {indices.min()}…{indices.max()}")
         nodes = self._n_leaves + indices
         self._tree[nodes] = values
         for _ in range(self._depth):

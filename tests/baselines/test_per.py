@@ -44,9 +44,7 @@ def test_priorities_are_updated_from_td_errors():
 def test_a_transition_sampled_twice_keeps_its_last_td_error():
     buffer = make_buffer(3)
     buffer.update_priorities(np.array([1, 2, 1]), np.array([5.0, 2.0, 0.5]))
-    np.testing.assert_allclose(
-        buffer._sum_tree.leaves(np.array([1, 2])), [(0.5 + 1e-6) ** 0.6, (2.0 + 1e-6) ** 0.6]
-    )
+    np.testing.assert_allclose(buffer._sum_tree.leaves(np.array([1, 2])), [(0.5 + 1e-6) ** 0.6, (2.0 + 1e-6) ** 0.6])
     assert buffer.max_priority == 5.0 + 1e-6
 
 

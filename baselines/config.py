@@ -1,0 +1,80 @@
+"""Hyperparameters as data: ``baselines/configs/<algo>.yml`` (SPEC §8).
+
+The layout is RL Baselines3 Zoo's: one YAML mapping per algorithm keyed by env id, each value the
+keyword arguments of the algorithm plus ``policy`` and ``n_timesteps``. A ``default:`` block applies to
+ids without their own block; the scenario blocks reuse it with a YAML merge key (``<<: *default``),
+so rl-zoo3 reads every block fully resolved. Files are read with ``yaml.safe_load``; nothing is
+``eval``-ed: ``policy_kwargs`` is a mapping, not a Python string.
+"""
+
+from __future__ import annotations
+
+import inspect
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from baselines.algorithms import get_algorithm
+
+CONFIG_DIR = Path(__file__).parent / "configs"
+ZOO_KEYS = {"policy", "n_timesteps"}
+"""Keys of an rl-zoo3 block that are not constructor arguments of the algorithm."""
+
+
+def load_hyperparameters(algo: str, scenario: str, config_dir: Path = CONFIG_DIR) -> dict[str, Any]:
+    """The hyperparameter block of ``scenario`` in ``<config_dir>/<algo>.yml``, else its ``default`` block.
+
+    Every key is checked against the algorithm's constructor; YAML lists become tuples where SB3 needs
+    them (``train_freq``).
+    """
+    path = config_dir / f"{algo}.yml"
+    cls = get_algorithm(algo)
+    with path.open(encoding="utf-8") as stream:
+        document = yaml.safe_load(stream)
+    if not isinstance(document, dict) or "default" not in document:
+        raise ValueError(f"{path}: needs a top-level mapping with a 'default' block")
+    block = document.get(scenario, document["default"])
+    if not isinstance(block, dict):
+        raise ValueError(f"{path}: block {scenario!r} must be a mapping, got {type(block).__name__}")
+    accepted = constructor_arguments(cls) | ZOO_KEYS
+    for key, value in block.items():
+        if key not in accepted:
+            raise ValueError(f"{path}: block {scenario!r}: unknown hyperparameter {key!r} for {cls.__name__}")
+        if isinstance(value, str) and _is_number(value):
+            raise ValueError(
+                f"{path}: block {scenario!r}: {key} = {value!r} is read as a string by YAML 1.1; "
+                "write it with a decimal point and a signed exponent, e.g. 3.0e-4"
+            )
+    for key in ("policy", "n_timesteps"):
+        if key not in block:
+            raise ValueError(f"{path}: block {scenario!r}: missing {key!r}")
+    resolved = dict(block)
+    if isinstance(resolved.get("train_freq"), list):
+        resolved["train_freq"] = tuple(resolved["train_freq"])
+    return resolved
+
+
+def constructor_arguments(cls: type) -> set[str]:
+    """Names of the keyword arguments that ``cls`` and its bases take (subclasses may forward **kwargs)."""
+    names: set[str] = set()
+    for klass in cls.__mro__:
+        if "__init__" in vars(klass):
+            names |= set(inspect.signature(klass.__init__).parameters)
+    return names - {"self", "env", "args", "kwargs", "_init_setup_model"}
+
+
+def _is_number(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def split_hyperparameters(hyperparameters: dict[str, Any]) -> tuple[str, int, dict[str, Any]]:
+    """(policy, n_timesteps, the remaining constructor kwargs) of a resolved block."""
+    kwargs = dict(hyperparameters)
+    policy = kwargs.pop("policy")
+    n_timesteps = int(kwargs.pop("n_timesteps"))
+    return policy, n_timesteps, kwargs

@@ -1,0 +1,36 @@
+# ET-SAC (SPEC §8): Stable-Baselines3's SAC on the event-triggered env.
+# Layout of RL Baselines3 Zoo: one block per env id; ids without a block use `default`.
+# The paper gives no hyperparameters: SB3's SAC defaults except where a comment says why.
+# Read with yaml.safe_load (baselines/config.py); nothing is eval()-ed.
+default: &default
+  policy: MlpPolicy
+  # Upper bound of the paper protocol (500 episodes x at most 300 steps); baselines.train stops at the
+  # episode budget first. rl-zoo3 reads this key as the timestep budget.
+  n_timesteps: 150000
+  learning_rate: 3.0e-4
+  # Holds a whole run, so no transition is ever evicted (and ERE's N is "everything so far").
+  buffer_size: 150000
+  # SB3's 100 is a third of one episode; 1000 random steps cover about 3-8 episodes of 130-300 steps.
+  learning_starts: 1000
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.99
+  ent_coef: auto
+  policy_kwargs:
+    # CPU budget (docs/baselines.md): on this 2-core machine SB3 SAC does about 78 steps/s with
+    # 256x256 networks and about 170-190 with 64x64 on one torch thread, and the protocol is 27 SAC
+    # runs of up to 150k steps each. The observation has 6 inputs and the action 1, so 64x64 is ample.
+    net_arch: [64, 64]
+  train_freq: 1
+  gradient_steps: 1
+
+auvbench/SingleObstacle-v0:
+  <<: *default
+auvbench/MultiObstacle-v0:
+  <<: *default
+auvbench/DynamicObstacle-v0:
+  <<: *default
+auvbench/RandomStatic-v0:
+  <<: *default
+auvbench/RandomDynamic-v0:
+  <<: *default

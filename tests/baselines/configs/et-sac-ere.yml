@@ -1,0 +1,13 @@
+# Tiny SAC-ERE for fast tests: the same keys as baselines/configs/et-sac-ere.yml, small enough for CI.
+default:
+  policy: MlpPolicy
+  n_timesteps: 1000
+  buffer_size: 2000
+  learning_starts: 100
+  batch_size: 32
+  train_freq: [1, episode]
+  gradient_steps: -1
+  policy_kwargs:
+    net_arch: [16, 16]
+  replay_buffer_kwargs:
+    c_min: 100
