@@ -27,12 +27,15 @@ p.note { color: #57606a; max-width: 60rem; }
 .controls { margin: 1rem 0; display: flex; gap: 1rem; align-items: center; }
 table { border-collapse: collapse; font-size: 0.9rem; }
 th, td { border: 1px solid #d0d7de; padding: 0.3rem 0.5rem; text-align: left; vertical-align: top; }
-th { background: #f6f8fa; cursor: pointer; user-select: none; white-space: nowrap; }
+th { background: #f6f8fa; cursor: pointer; user-select: none; min-width: 4rem; }
 th[aria-sort="ascending"]::after { content: " \\25B2"; }
 th[aria-sort="descending"]::after { content: " \\25BC"; }
-td.num { text-align: right; font-variant-numeric: tabular-nums; }
+td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
+td.task { white-space: nowrap; font-size: 0.8rem; }
+td.date { white-space: nowrap; }
 tr.retired { color: #8c959f; }
-td.figures img { height: 48px; margin-right: 0.25rem; border: 1px solid #d0d7de; }
+td.figures { white-space: nowrap; }
+td.figures img { height: 40px; margin-right: 0.25rem; border: 1px solid #d0d7de; }
 .links a { font-size: 0.8rem; margin-right: 0.4rem; }
 """
 
@@ -125,7 +128,7 @@ def _figures_cell(entry: Mapping[str, Any]) -> str:
     for figure in entry["figures"]:
         href = escape(posixpath.relpath(figure["path"], PAGE_DIR))
         label = escape(figure.get("caption", figure["kind"].replace("_", " ")))
-        images.append(f'<a href="{href}"><img src="{href}" alt="{label}" title="{label}" loading="lazy"></a>')
+        images.append(f'<a href="{href}"><img src="{href}" alt="{label}" title="{label}"></a>')
     return "".join(images)
 
 
@@ -133,6 +136,8 @@ def _cell(column: Column, entry: Mapping[str, Any]) -> str:
     attributes = _sort_attributes(column, column.sort(entry))
     if column.key in NUMERIC:
         attributes += ' class="num"'
+    elif column.key in ("scenario", "date"):
+        attributes += f' class="{"task" if column.key == "scenario" else "date"}"'
     content = _method_cell(entry) if column.key == "method" else escape(column.text(entry))
     if column.key == "verified":
         attributes += f' title="{escape(entry["verification"])}"'
