@@ -205,7 +205,18 @@ def plot_steps_to_convergence(results: Mapping[str, Mapping[str, Any]], path: st
     for i, result in enumerate(results.values()):
         steps = [log["steps_to_convergence"] for log in result["logs"]]
         median = result["metrics"]["median_steps_to_convergence"]
-        ax.bar(i, median or 0, width=0.6, color="tab:blue" if median is not None else "0.85", alpha=0.6)
+        if median is None:
+            ax.annotate(
+                "median: never",
+                (i, 0),
+                textcoords="offset points",
+                xytext=(0, 6),
+                ha="center",
+                fontsize=8,
+                color=COLLISION_COLOR,
+            )
+        else:
+            ax.bar(i, median, width=0.6, color="tab:blue", alpha=0.6)
         converged = [s for s in steps if s is not None]
         ax.plot([i] * len(converged), converged, "o", color="black", markersize=5)
         never = len(steps) - len(converged)

@@ -1,0 +1,133 @@
+"""``python -m auvbench.evaluate`` end to end: a tiny agent trained here is scored through the CLI (issue 4)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import jsonschema
+import pytest
+from conftest import SCENARIO, train_agent
+from zips import payload, rewrite_zip
+
+from auvbench.evaluate.__main__ import build_parser, main, parse_env_kwarg, parse_seeds
+from auvbench.evaluate.result import load_schema
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def run_cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "auvbench.evaluate", *args],
+        cwd=cwd,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env={"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"},
+    )
+
+
+@pytest.mark.slow
+def test_tiny_trained_agents_evaluate_end_to_end(tmp_path) -> None:
+    from stable_baselines3.common.monitor import Monitor
+
+    for seed in (0, 1):
+        run = tmp_path / "runs" / f"seed{seed}"
+        run.mkdir(parents=True)
+        env = Monitor(gym.make(SCENARIO), str(run / "monitor.csv"), info_keywords=("is_success",))
+        train_agent("sac", {"net_arch": [64, 64]}, run / "agent.zip", steps=300, env=env)
+        env.close()
+    done = run_cli(
+        "runs/seed0/agent.zip",
+        "runs/seed1/agent.zip",
+        "--scenario",
+        SCENARIO,
+        "--logs",
+        "runs/seed*/monitor.csv",
+        "--out",
+        "entry.json",
+        "--plots",
+        "figures",
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr
+    assert "episode" in done.stderr  # the progress bar
+    result = json.loads((tmp_path / "entry.json").read_text())
+    jsonschema.validate(result, load_schema())
+    assert [a["algo"] for a in result["agents"]] == ["sac", "sac"]
+    assert [log["path"] for log in result["logs"]] == ["runs/seed0/monitor.csv", "runs/seed1/monitor.csv"]
+    assert sum(log["total_steps"] for log in result["logs"]) <= 600
+    assert result["metrics"]["n_runs"] == 2 and result["metrics"]["learning_curve"] is not None
+    assert result["scenario"]["id"] == SCENARIO
+    figures = sorted(p.name for p in (tmp_path / "figures").iterdir())
+    assert figures == ["distances.png", "learning_curve.png", "steps_to_convergence.png", "trajectories.png"]
+
+
+@pytest.mark.slow
+def test_malicious_zip_fails_with_one_line_and_runs_nothing(agent_zips, tmp_path) -> None:
+    target = tmp_path / "pwned"
+    evil = rewrite_zip(agent_zips["ppo_default"], tmp_path / "evil.zip", members={"policy.pth": payload(target)})
+    done = run_cli(str(evil), "--scenario", SCENARIO, cwd=tmp_path)
+    assert done.returncode == 1
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "refused: 'policy.pth' is not a plain tensor state dict" in lines[0]
+    assert not target.exists()
+    assert done.stdout == ""
+
+
+def test_failures_exit_1_with_one_line(agent_zips, tmp_path, capsys) -> None:
+    cases = [
+        ([str(tmp_path / "missing.zip"), "--scenario", SCENARIO], "missing.zip"),
+        ([str(agent_zips["sac_64x64"]), "--scenario", "auvbench/Nowhere-v0"], "unknown scenario 'auvbench/Nowhere-v0'"),
+        ([str(agent_zips["sac_64x64"]), "--scenario", SCENARIO, "--logs", "none*.csv"], "'none*.csv' matches no file"),
+        ([str(agent_zips["sac_64x64"]), "--scenario", SCENARIO, "--algo", "ppo"], "--algo ppo but the zip holds a SAC"),
+        ([str(agent_zips["sac_64x64"]), "--scenario", SCENARIO, "--env-kwarg", "obstacle_slots=2"], "shape (6,)"),
+    ]
+    for argv, message in cases:
+        assert main(argv) == 1
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and err.startswith("auvbench.evaluate: error: ") and message in err, err
+
+
+def test_stdout_result_and_seeds(agent_zips, capsys) -> None:
+    argv = [str(agent_zips["ppo_default"]), "--scenario", SCENARIO, "--seeds", "10005,10007:10009", "--no-progress"]
+    assert main(argv) == 0
+    result = json.loads(capsys.readouterr().out)
+    assert result["evaluation"]["seeds"] == [10005, 10007, 10008]
+    assert result["agents"][0]["algo"] == "ppo"
+
+
+def test_help_documents_every_flag(capsys) -> None:
+    parser = build_parser()
+    for action in parser._actions:
+        assert action.help, f"{action.option_strings or action.dest} has no help"
+    with pytest.raises(SystemExit) as exit_info:
+        parser.parse_args(["--help"])
+    assert exit_info.value.code == 0
+    text = capsys.readouterr().out
+    for flag in (
+        "--scenario",
+        "--logs",
+        "--out",
+        "--plots",
+        "--algo",
+        "--episodes",
+        "--seeds",
+        "--trust",
+        "--env-kwarg",
+    ):
+        assert flag in text
+
+
+def test_argument_parsers() -> None:
+    assert parse_seeds("3:6,9") == [3, 4, 5, 9]
+    assert parse_env_kwarg("observation=oracle") == ("observation", "oracle")
+    assert parse_env_kwarg("current=[0.2, 1.5]") == ("current", [0.2, 1.5])
+    assert parse_env_kwarg("obstacle_slots=3") == ("obstacle_slots", 3)
+    with pytest.raises(Exception, match="expected key=value"):
+        parse_env_kwarg("oracle")
+    with pytest.raises(Exception, match="neither an int nor a start:stop range"):
+        parse_seeds("a:b")
