@@ -9,8 +9,8 @@ horizontal plane. Equations of motion in the relative velocity nu_r = nu - nu_c:
 
 The second line is exact, not an approximation: for a constant, irrotational current the
 body-frame current rotates with the vehicle, and since the rigid-body Coriolis term depends only
-on r its nu_c part cancels M_RB nu_c' exactly (Fossen 2021, Property 8.1), so writing every
-hydrodynamic and inertial term in nu_r is the full model.
+on r its nu_c part cancels M_RB nu_c' exactly (Fossen 2021, on modelling a constant irrotational
+current), so writing every hydrodynamic and inertial term in nu_r is the full model.
 
 The hot path (:func:`derivatives`, :func:`step_kernel`) is plain scalar float maths over floats
 and tuples so numba's ``@njit`` can compile it unchanged; :func:`step_batch` is the numpy twin
