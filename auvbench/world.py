@@ -111,16 +111,39 @@ class World:
     def step(
         self, rudder_command: float, obstacle_velocities: Sequence[tuple[float, float]] | None = None
     ) -> StepEvents:
-        """Advance one control step of ``dt`` s: rudder ``command`` in rad, obstacles by their velocities in m/s."""
+        """Advance one control step of ``dt`` s: rudder ``command`` in rad, obstacles by their velocities in m/s
+        (the scenario's scripted ones when ``None``). The three parts are public for the multi-agent view, which
+        moves every vehicle before any world places the others as obstacles."""
+        self.advance_vehicle(rudder_command)
+        self.move_obstacles(self.scripted_velocities() if obstacle_velocities is None else obstacle_velocities)
+        return self.update_events()
+
+    def advance_vehicle(self, rudder_command: float) -> None:
+        """First part of a step: ``dt`` s of vehicle dynamics under the rudder command (rad)."""
         layout = self.layout
         command = self.applied_rudder_command(rudder_command)
         self.vehicle = self.model.step(self.vehicle, command, self.current_velocity, layout.dt, layout.substeps)
-        velocities = self.scripted_velocities() if obstacle_velocities is None else list(obstacle_velocities)
-        dt = layout.dt
+
+    def move_obstacles(
+        self,
+        velocities: Sequence[tuple[float, float]],
+        placed: dict[int, tuple[float, float]] | None = None,
+    ) -> None:
+        """Second part: every obstacle moves by its velocity (m/s) over ``dt``; obstacles indexed in ``placed`` are
+        put at the given positions instead (the other vehicles of the multi-agent view, which have their own
+        dynamics)."""
+        dt = self.layout.dt
+        velocities = list(velocities)
         self.obstacle_positions = [
             (p[0] + v[0] * dt, p[1] + v[1] * dt) for p, v in zip(self.obstacle_positions, velocities)
         ]
+        if placed:
+            for index, position in placed.items():
+                self.obstacle_positions[index] = position
         self.obstacle_velocities = [(float(v[0]), float(v[1])) for v in velocities]
+
+    def update_events(self) -> StepEvents:
+        """Last part: count the step, detect its events (SPEC §4) and update the running minima."""
         self.steps += 1
         self.events = self._events(previous_unsafe=self.events.unsafe)
         self.min_distances = [min(a, b) for a, b in zip(self.min_distances, self.events.distances)]
