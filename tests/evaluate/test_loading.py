@@ -179,3 +179,22 @@ def test_infer_algo_names_sac_variants_by_replay_buffer() -> None:
     assert infer_algo({"clip_range": {}, "n_epochs": 10}, ppo) == "ppo"
     with pytest.raises(AgentLoadError, match="neither an SB3 SAC MlpPolicy"):
         infer_algo(base, {"q.weight": torch.zeros(1)})
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("module", "cls", "algo"), [("baselines.per", "PERSAC", "sac-per"), ("baselines.ere", "ERESAC", "sac-ere")]
+)
+def test_project_sac_variants_are_recognised(env, tmp_path, module, cls, algo) -> None:
+    from stable_baselines3 import SAC
+
+    variant = getattr(pytest.importorskip(module), cls)
+    torch.set_num_threads(1)
+    model = variant("MlpPolicy", env, learning_starts=40, batch_size=16, policy_kwargs={"net_arch": [16]}, seed=0)
+    model.learn(80)
+    model.save(tmp_path / "agent.zip")
+    agent = load_agent(tmp_path / "agent.zip", env.observation_space, env.action_space)
+    assert agent.algo == algo
+    obs = observations(env)[:50]
+    reference = SAC.load(tmp_path / "agent.zip", device="cpu")
+    np.testing.assert_array_equal(agent.policy(obs), reference.predict(obs, deterministic=True)[0])
