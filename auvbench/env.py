@@ -163,25 +163,7 @@ class AUVEnv(gym.Env):
         return obs, total_reward(terms), terminated, False, info
 
     def _info(self, terms: dict[str, float]) -> dict[str, Any]:
-        world = self.world
-        vehicle, events = world.vehicle, world.events
-        sensor_range = self.layout.sensor_range
-        return {
-            "position": (vehicle.x, vehicle.y),
-            "heading": vehicle.psi,
-            "speed": math.hypot(vehicle.u, vehicle.v),
-            "rudder": vehicle.delta,
-            "obstacle_positions": list(world.obstacle_positions),
-            "obstacle_distances": list(events.distances),
-            "detected": [d <= o.radius + sensor_range for d, o in zip(events.distances, self.layout.obstacles)],
-            "in_unsafe_zone": list(events.unsafe),
-            "is_success": events.success and not events.collision,
-            "collision": events.collision,
-            "out_of_bounds": events.out_of_bounds,
-            "unsafe": any(events.unsafe),
-            "reward_terms": terms,
-            "layout_seed": self.layout_seed,
-        }
+        return step_info(self.world, terms, self.layout_seed)
 
     def render(self) -> np.ndarray | None:
         if self.render_mode is None:
@@ -197,6 +179,30 @@ class AUVEnv(gym.Env):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
+
+
+def step_info(world: World, terms: dict[str, float], layout_seed: int) -> dict[str, Any]:
+    """The info of every step (SPEC §4, docs/architecture.md) for the world's state; the multi-agent view uses it
+    for each of its AUVs."""
+    vehicle, events = world.vehicle, world.events
+    layout = world.layout
+    sensor_range = layout.sensor_range
+    return {
+        "position": (vehicle.x, vehicle.y),
+        "heading": vehicle.psi,
+        "speed": math.hypot(vehicle.u, vehicle.v),
+        "rudder": vehicle.delta,
+        "obstacle_positions": list(world.obstacle_positions),
+        "obstacle_distances": list(events.distances),
+        "detected": [d <= o.radius + sensor_range for d, o in zip(events.distances, layout.obstacles)],
+        "in_unsafe_zone": list(events.unsafe),
+        "is_success": events.success and not events.collision,
+        "collision": events.collision,
+        "out_of_bounds": events.out_of_bounds,
+        "unsafe": any(events.unsafe),
+        "reward_terms": terms,
+        "layout_seed": layout_seed,
+    }
 
 
 def _rudder_fraction(action: Any) -> float:
