@@ -78,12 +78,12 @@ def validate_all(root: Path, registry: Registry | None = None) -> list[ValidSubm
     return valid
 
 
-def min_distance(mean_min_distance: float | list[float] | None) -> float | None:
+def min_distance(mean_min_distance: list[float] | None) -> float | None:
     """The ranking distance: the per-obstacle mean minimum distances reduced to the closest obstacle.
 
     None when the evaluator gives none (random layouts with varying obstacle counts).
     """
-    return min(mean_min_distance) if isinstance(mean_min_distance, list) else mean_min_distance
+    return None if mean_min_distance is None else min(mean_min_distance)
 
 
 def make_entry(submission: ValidSubmission, verification: Verification | None) -> dict[str, Any]:

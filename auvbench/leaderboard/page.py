@@ -104,6 +104,7 @@ SCRIPT_HASH = base64.b64encode(hashlib.sha256(SCRIPT.encode("utf-8")).digest()).
 CSP = f"default-src 'none'; img-src 'self' file:; style-src 'unsafe-inline'; script-src 'sha256-{SCRIPT_HASH}'"
 
 NUMERIC = frozenset({"rank", "success", "min_distance", "steps", "iqm_success", "iqm_return", "verified"})
+CELL_CLASS = {**dict.fromkeys(NUMERIC, "num"), "scenario": "task", "date": "date"}
 
 
 def _sort_attributes(column: Column, value: SortKey) -> str:
@@ -134,10 +135,8 @@ def _figures_cell(entry: Mapping[str, Any]) -> str:
 
 def _cell(column: Column, entry: Mapping[str, Any]) -> str:
     attributes = _sort_attributes(column, column.sort(entry))
-    if column.key in NUMERIC:
-        attributes += ' class="num"'
-    elif column.key in ("scenario", "date"):
-        attributes += f' class="{"task" if column.key == "scenario" else "date"}"'
+    if column.key in CELL_CLASS:
+        attributes += f' class="{CELL_CLASS[column.key]}"'
     content = _method_cell(entry) if column.key == "method" else escape(column.text(entry))
     if column.key == "verified":
         attributes += f' title="{escape(entry["verification"])}"'

@@ -35,6 +35,22 @@ def result_schema() -> dict[str, Any]:
     return {"$ref": "#/$defs/result", "$defs": submission["$defs"]}
 
 
+@cache
+def evaluator_result_schema() -> dict[str, Any]:
+    """The evaluator's own JSON Schema of its result (``auvbench/evaluate/result.schema.json``)."""
+    from auvbench.evaluate.result import load_schema as load_result_schema  # the evaluator owns the format
+
+    return load_result_schema()
+
+
+def result_problems(result: Any, prefix: str) -> list[str]:
+    """Violations of the evaluator's result schema, then of the leaderboard's stricter view of it
+    (a git commit, a sha256 for every agent, repository paths, non-negative distances), each line once."""
+    lines = schema_problems(result, evaluator_result_schema(), prefix)
+    lines += schema_problems(result, result_schema(), prefix)
+    return list(dict.fromkeys(lines))
+
+
 def _message(error: ValidationError) -> str:
     message = error.message
     if len(message) > MAX_MESSAGE_CHARS:

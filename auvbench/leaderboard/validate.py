@@ -20,7 +20,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from auvbench import scenarios
-from auvbench.leaderboard.schema import load_schema, result_schema, schema_problems
+from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
 
 MAX_JSON_BYTES = 50_000_000
 MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
@@ -248,19 +248,20 @@ def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where
 
 
 def _load_result(root: Path, data: Mapping[str, Any], problems: list[str]) -> tuple[dict[str, Any] | None, str]:
-    """The result block and the prefix its problems are reported under."""
+    """The result block, checked against both result schemas, and the prefix its problems are reported under."""
     if "result" in data:
-        return data["result"], "$.result"
-    path = _check_file(root, data["result_file"], "$.result_file", problems)
-    if path is None:
-        return None, ""
-    prefix = f"{data['result_file']['path']}: $"
-    try:
-        result = load_json(path)
-    except ValueError as error:
-        problems.append(f"{prefix}: {error}")
-        return None, prefix
-    found = schema_problems(result, result_schema(), prefix=prefix)
+        result, prefix = data["result"], "$.result"
+    else:
+        path = _check_file(root, data["result_file"], "$.result_file", problems)
+        if path is None:
+            return None, ""
+        prefix = f"{data['result_file']['path']}: $"
+        try:
+            result = load_json(path)
+        except ValueError as error:
+            problems.append(f"{prefix}: {error}")
+            return None, prefix
+    found = result_problems(result, prefix)
     problems += found
     return (None if found else result), prefix
 

@@ -38,6 +38,41 @@ def tiny_png(shade: int) -> bytes:
     return b"\x89PNG\r\n\x1a\n" + body
 
 
+def per_agent_record(path: str, success: bool) -> dict[str, Any]:
+    """The evaluator's per-agent summary of one 120-step evaluation episode (numbers made up, consistent)."""
+    episode = {
+        "seed": 10_000,
+        "success": success,
+        "collision": not success,
+        "out_of_bounds": False,
+        "min_distance": [4.5],
+        "min_clearance": [3.0],
+        "unsafe_steps": 0,
+        "path_length": 96.0,
+        "episode_length": 120,
+        "episode_return": -50.0,
+        "reward_per_step": -50.0 / 120,
+        "trigger_rate": 0.1,
+        "trajectory": None,
+    }
+    return {
+        "path": path,
+        "algo": "sac",
+        "final_success": float(success),
+        "mean_return": -50.0,
+        "mean_reward_per_step": -50.0 / 120,
+        "collision_rate": float(not success),
+        "out_of_bounds_rate": 0.0,
+        "min_distance": [4.5],
+        "mean_min_clearance": 3.0,
+        "mean_unsafe_steps": 0.0,
+        "mean_path_length": 96.0,
+        "mean_episode_length": 120.0,
+        "mean_trigger_rate": 0.1,
+        "episodes": [episode],
+    }
+
+
 def result_block(root: Path, folder: str, n_runs: int = 3, success_count: int = 2) -> dict[str, Any]:
     """An evaluator result block whose agents and Monitor logs exist under ``root/folder``."""
     agents = [
@@ -66,10 +101,7 @@ def result_block(root: Path, folder: str, n_runs: int = 3, success_count: int = 
         "evaluation": {"seeds": [10_000], "episodes_per_agent": 1, "deterministic": True, "env_kwargs": {}},
         "agents": agents,
         "logs": logs,
-        "per_agent": [
-            {"path": agents[i]["path"], "algo": "sac", "final_success": float(i < success_count), "mean_return": -50.0}
-            for i in range(n_runs)
-        ],
+        "per_agent": [per_agent_record(agents[i]["path"], i < success_count) for i in range(n_runs)],
         "metrics": {
             "n_runs": n_runs,
             "success_count": success_count,
@@ -113,3 +145,26 @@ def save(root: Path, name: str, data: Any) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2), encoding="utf-8")
     return path
+
+
+# (name, success_count, mean_min_distance, median steps) -> expected rank, worked out by hand:
+# more successes first; then the larger distance to the closest obstacle; then fewer steps; null last.
+RANKING_CASE = [
+    ("Alpha", 2, [4.0, 5.0], 3000.0, 4),
+    ("Bravo", 3, [2.5], 9000.0, 1),
+    ("Charlie", 2, [4.5], 5000.0, 2),
+    ("Delta", 2, [4.0], 1000.0, 3),
+    ("Echo", 2, [6.0, 4.0], 3000.0, 4),
+    ("Foxtrot", 2, [4.0], None, 6),
+]
+
+
+def make_ranking_case(make_submission) -> None:
+    """Write the submissions of :data:`RANKING_CASE`."""
+    for name, successes, distance, steps, _ in RANKING_CASE:
+        make_submission(
+            name,
+            success_count=successes,
+            mean_min_distance=distance,
+            median_steps_to_convergence=steps,
+        )

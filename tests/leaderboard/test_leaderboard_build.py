@@ -7,7 +7,7 @@ import json
 import os
 
 import pytest
-from leaderboard_helpers import REGISTRY
+from leaderboard_helpers import RANKING_CASE, REGISTRY, make_ranking_case
 
 from auvbench.leaderboard.__main__ import main
 from auvbench.leaderboard.build import (
@@ -24,27 +24,6 @@ from auvbench.leaderboard.build import (
 )
 from auvbench.leaderboard.validate import Registered
 
-# (name, success_count, mean_min_distance, median steps) -> expected rank, worked out by hand:
-# more successes first; then the larger distance to the closest obstacle; then fewer steps; null last.
-RANKING_CASE = [
-    ("Alpha", 2, [4.0, 5.0], 3000.0, 4),
-    ("Bravo", 3, [2.5], 9000.0, 1),
-    ("Charlie", 2, [4.5], 5000.0, 2),
-    ("Delta", 2, [4.0], 1000.0, 3),
-    ("Echo", 2, [6.0, 4.0], 3000.0, 4),
-    ("Foxtrot", 2, [4.0], None, 6),
-]
-
-
-def make_ranking_case(make_submission):
-    for name, successes, distance, steps, _ in RANKING_CASE:
-        make_submission(
-            name,
-            success_count=successes,
-            mean_min_distance=distance,
-            median_steps_to_convergence=steps,
-        )
-
 
 def test_rank_by_success_then_distance_then_steps(repo, make_submission):
     make_ranking_case(make_submission)
@@ -57,6 +36,7 @@ def test_rank_by_success_then_distance_then_steps(repo, make_submission):
         ("Echo", 4),
         ("Foxtrot", 6),
     ]
+    assert {e["method"]["name"]: e["rank"] for e in entries} == {name: rank for name, *_, rank in RANKING_CASE}
     alpha = entries[3]
     assert alpha["metrics"]["min_distance"] == 4.0
     assert alpha["task"] == "auvbench/SingleObstacle-v0"
@@ -118,6 +98,7 @@ def test_check_finds_hand_edits(repo, make_submission):
     ]
 
 
+@pytest.mark.slow  # the real re-evaluation imports torch
 def test_cli_build_then_check(repo, make_submission, capsys):
     make_submission("Bravo")
     assert main(["check", "--root", str(repo)]) == 1

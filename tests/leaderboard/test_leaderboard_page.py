@@ -13,7 +13,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from test_leaderboard_build import RANKING_CASE, make_ranking_case
+from leaderboard_helpers import RANKING_CASE, make_ranking_case
 
 from auvbench.leaderboard.build import PAGE, plan, write_outputs
 from auvbench.leaderboard.validate import Registered

@@ -126,10 +126,13 @@ def test_resolve_inside_accepts_a_plain_relative_path(tmp_path):
 
 
 def test_unregistered_scenario_and_version(repo, make_submission):
-    path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="Maze"))
+    path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="auvbench/Maze-v0"))
     assert problems_of(path, repo) == [
-        "$.result.scenario.id: 'Maze' is not a registered scenario (registered: RandomStatic, SingleObstacle)"
+        "$.result.scenario.id: 'auvbench/Maze-v0' is not a registered scenario "
+        "(registered: RandomStatic, SingleObstacle)"
     ]
+    path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="Maze"))
+    assert problems_of(path, repo) == ["$.result.scenario.id: 'Maze' does not match '^auvbench/[A-Za-z]+-v[0-9]+$'"]
     path, _ = make_submission(edit=lambda d: d["result"]["scenario"].update(id="auvbench/SingleObstacle-v3", version=3))
     assert problems_of(path, repo) == [
         "$.result.scenario.version: 3 is not registered (SingleObstacle is at version 0)"
@@ -236,9 +239,9 @@ def test_schema_and_field_errors_name_the_path_and_value(repo, make_submission, 
 
 
 def test_claimed_verified_flag_is_never_accepted(repo, make_submission):
+    # `verified` is set by verify/build only: neither the submission nor its result block may claim it.
     path, _ = make_submission(edit=lambda d: d["result"].update(verified=True))
-    # Extra evaluator fields are allowed, but nothing reads a `verified` from the submission: build sets it.
-    assert validate_submission(path, repo, REGISTRY).data["result"]["verified"] is True
+    assert problems_of(path, repo) == ["$.result: Additional properties are not allowed ('verified' was unexpected)"]
 
 
 @pytest.mark.parametrize(
