@@ -191,8 +191,9 @@ def infer_algo(data: dict[str, Any], state: dict[str, Any], path: str | Path = "
 
 def _space_field(data: dict[str, Any], name: str, path: Path) -> dict[str, Any]:
     field = data.get(name)
-    if not isinstance(field, dict) or "_shape" not in field:
-        raise AgentLoadError(f"{path}: refused: 'data' has no readable {name} (_shape)")
+    shape = field.get("_shape") if isinstance(field, dict) else None
+    if not isinstance(shape, list) or not all(isinstance(n, int) and not isinstance(n, bool) for n in shape):
+        raise AgentLoadError(f"{path}: refused: 'data' has no readable {name}._shape (a list of ints)")
     return field
 
 

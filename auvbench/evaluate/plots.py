@@ -66,9 +66,12 @@ def method_label(result: Mapping[str, Any]) -> str:
 
 
 def _run_labels(result: Mapping[str, Any]) -> list[str]:
-    return [
-        f"run {i + 1}: {Path(a['path']).parent.name or Path(a['path']).stem}" for i, a in enumerate(result["agents"])
-    ]
+    """``run i: <folder>`` for ``<folder>/agent.zip``, else ``run i: <file name without .zip>``."""
+    labels = []
+    for i, agent in enumerate(result["agents"]):
+        path = Path(agent["path"])
+        labels.append(f"run {i + 1}: {path.parent.name or path.name.removesuffix('.zip')}")
+    return labels
 
 
 def _circle(ax: Any, centre: Any, radius: float, **kwargs: Any) -> None:

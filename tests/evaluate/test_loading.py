@@ -198,3 +198,11 @@ def test_project_sac_variants_are_recognised(env, tmp_path, module, cls, algo) -
     obs = observations(env)[:50]
     reference = SAC.load(tmp_path / "agent.zip", device="cpu")
     np.testing.assert_array_equal(agent.policy(obs), reference.predict(obs, deterministic=True)[0])
+
+
+def test_unreadable_space_shape_is_refused(agent_zips, env, tmp_path) -> None:
+    data = read_data(agent_zips["ppo_default"])
+    data["observation_space"]["_shape"] = 6
+    path = rewrite_zip(agent_zips["ppo_default"], tmp_path / "m.zip", data=data)
+    with pytest.raises(AgentLoadError, match=r"no readable observation_space._shape \(a list of ints\)"):
+        load_agent(path, env.observation_space, env.action_space)
