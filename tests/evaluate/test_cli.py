@@ -131,3 +131,19 @@ def test_argument_parsers() -> None:
         parse_env_kwarg("oracle")
     with pytest.raises(Exception, match="neither an int nor a start:stop range"):
         parse_seeds("a:b")
+
+
+def test_docs_list_every_flag() -> None:
+    docs = (REPO / "docs" / "evaluation.md").read_text()
+    for action in build_parser()._actions:
+        for flag in action.option_strings:
+            if flag not in ("-h", "--help"):
+                assert f"`{flag}" in docs, f"{flag} is not documented in docs/evaluation.md"
+
+
+def test_docstring_examples_run() -> None:
+    import doctest
+
+    import auvbench.evaluate.rollout
+
+    assert doctest.testmod(auvbench.evaluate.rollout).failed == 0
