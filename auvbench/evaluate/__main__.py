@@ -42,6 +42,17 @@ def parse_seeds(text: str) -> list[int]:
     return seeds
 
 
+def positive_int(text: str) -> int:
+    """An int >= 1 (``--episodes``)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an int, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
 def parse_env_kwarg(text: str) -> tuple[str, Any]:
     """``key=value``; the value is read as JSON (``3``, ``[0.2, 1.57]``), else kept as a string."""
     key, equals, value = text.partition("=")
@@ -90,7 +101,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument(
         "--episodes",
-        type=int,
+        type=positive_int,
         help="episodes per agent, on the first held-out test seeds 10000, 10001, ... "
         f"(default: 1 for fixed scenarios, {DEFAULT_RANDOM_EPISODES} for random ones)",
     )

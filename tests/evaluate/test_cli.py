@@ -147,3 +147,17 @@ def test_docstring_examples_run() -> None:
     import auvbench.evaluate.rollout
 
     assert doctest.testmod(auvbench.evaluate.rollout).failed == 0
+
+
+def test_bad_episode_count_is_an_argument_error(capsys) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["agent.zip", "--scenario", SCENARIO, "--episodes", "0"])
+    assert exit_info.value.code == 2
+    assert "--episodes: must be >= 1, got 0" in capsys.readouterr().err
+
+
+def test_import_is_light() -> None:
+    """Importing the evaluation package loads neither torch nor matplotlib (they load when needed)."""
+    code = "import sys, auvbench.evaluate; print(sorted({'torch', 'matplotlib', 'tqdm'} & set(sys.modules)))"
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=60)
+    assert done.stdout.strip() == "[]", done.stderr
