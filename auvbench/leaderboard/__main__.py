@@ -1,5 +1,6 @@
-"""``python -m auvbench.leaderboard validate|verify|build|check`` (SPEC §9).
+"""``python -m auvbench.leaderboard new|validate|verify|build|check`` (SPEC §9).
 
+- ``new RESULT ...``: write a submission file around an evaluator result (sha256 computed), then validate it.
 - ``validate FILE...``: schema, files and sha256, registered scenario version, consistent metrics.
 - ``verify FILE...``: validate, then re-evaluate the agents and logs and compare with the claims.
 - ``build``: regenerate ``leaderboard/leaderboard.json``, the table in ``leaderboard/README.md`` and
@@ -16,7 +17,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from auvbench.leaderboard.build import BuildError, plan, stale_outputs, write_outputs
+from auvbench.leaderboard.build import BuildError, dump_json, plan, stale_outputs, write_atomic, write_outputs
+from auvbench.leaderboard.submit import new_submission
 from auvbench.leaderboard.validate import InvalidSubmissionError, validate_submission
 from auvbench.leaderboard.verify import reevaluate, verify_submission
 
@@ -65,10 +67,51 @@ def _build(root: Path, write: bool, verify: bool) -> int:
     return 0
 
 
+def _link(text: str) -> tuple[str, str]:
+    label, equals, url = text.partition("=")
+    if not equals or not label or not url:
+        raise argparse.ArgumentTypeError(f"--link: expected LABEL=URL, got {text!r}")
+    return label, url
+
+
+def _new(args: argparse.Namespace) -> int:
+    try:
+        data = new_submission(
+            args.result, args.root, method=args.method, submitter=args.submitter, contact=args.contact,
+            seeds=args.seeds, episodes=args.episodes, timesteps=args.timesteps, figures=args.figures,
+            links=args.link, description=args.description,
+        )  # fmt: skip
+    except (OSError, ValueError) as error:
+        return _fail([f"new: {error}"])
+    write_atomic(args.out, dump_json(data))
+    print(f"wrote {args.out}")
+    return _validate([args.out], args.root, verify=False)
+
+
+def _add_new(commands: argparse._SubParsersAction) -> None:
+    new = commands.add_parser("new", help="write a submission file around an evaluator result")
+    new.add_argument("result", type=Path, help="result.json written by python -m auvbench.evaluate")
+    new.add_argument("--out", type=Path, required=True, help="the submission file, leaderboard/submissions/NAME.json")
+    new.add_argument("--method", required=True, help="method name (letters, digits, space . _ + ( ) -)")
+    new.add_argument("--description", help="one paragraph on the method")
+    new.add_argument("--submitter", required=True, help="your name")
+    new.add_argument("--contact", required=True, help="e-mail address or code-hosting handle")
+    new.add_argument("--seeds", type=int, nargs="+", required=True, help="the training seed of each run, in order")
+    new.add_argument("--episodes", type=int, help="training episodes per run (500: the paper's protocol)")
+    new.add_argument("--timesteps", type=int, help="training timesteps per run, if the budget was in steps")
+    new.add_argument("--figures", type=Path, nargs="*", default=[], help="PNG/SVG figures (evaluate --plots)")
+    new.add_argument("--link", type=_link, action="append", default=[], metavar="LABEL=URL", help="repeatable")
+
+
 def parser() -> argparse.ArgumentParser:
     """The command-line interface."""
-    main_parser = argparse.ArgumentParser(prog="python -m auvbench.leaderboard", description=__doc__.split("\n")[0])
+    main_parser = argparse.ArgumentParser(
+        prog="python -m auvbench.leaderboard",
+        description="The auvbench leaderboard (SPEC §9): write, validate, verify, build and check submissions. "
+        "CONTRIBUTING.md says how to submit.",
+    )
     commands = main_parser.add_subparsers(dest="command", required=True)
+    _add_new(commands)
     for name, text in (
         ("validate", "check submission files"),
         ("verify", "validate and re-evaluate submissions"),
@@ -95,6 +138,8 @@ def parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one command; returns the exit status."""
     args = parser().parse_args(argv)
+    if args.command == "new":
+        return _new(args)
     if args.command in ("validate", "verify"):
         return _validate(args.files, args.root, verify=args.command == "verify")
     if args.command == "build":

@@ -34,8 +34,9 @@ td.num { text-align: right; font-variant-numeric: tabular-nums; white-space: now
 td.task { white-space: nowrap; font-size: 0.8rem; }
 td.date { white-space: nowrap; }
 tr.retired { color: #8c959f; }
-td.figures { white-space: nowrap; }
-td.figures img { height: 40px; margin-right: 0.25rem; border: 1px solid #d0d7de; }
+td.figures { min-width: 9.5rem; max-width: 9.5rem; }
+td.figures img { width: 4.4rem; height: 2.8rem; object-fit: contain; margin: 0 0.2rem 0.2rem 0;
+                 border: 1px solid #d0d7de; background: #fff; }
 .links a { font-size: 0.8rem; margin-right: 0.4rem; }
 """
 

@@ -78,7 +78,8 @@ def evaluated_repo(tmp_path_factory) -> tuple[Path, dict]:
         patch.chdir(root)  # the evaluator records the paths as given: relative to the repository root
         status = evaluate_main(
             [f"{folder}/seed0/agent.zip", f"{folder}/seed1/agent.zip", "--scenario", SCENARIO,
-             "--logs", f"{folder}/seed*/monitor.csv", "--out", f"{folder}/result.json", "--no-progress"]
+             "--logs", f"{folder}/seed*/monitor.csv", "--out", f"{folder}/result.json", "--no-progress",
+             "--plots", f"{folder}/figures"]
         )  # fmt: skip
     assert status == 0
     return root, json.loads((root / folder / "result.json").read_text())
@@ -154,3 +155,31 @@ def test_build_marks_a_reproduced_entry_verified(evaluated_repo, capsys):
     assert main(["verify", str(path), "--root", str(root)]) == 0
     assert "verified: leaderboard/submissions/tiny-ppo.json" in capsys.readouterr().out
     path.unlink()
+
+
+@pytest.mark.slow
+def test_new_writes_a_submission_that_validates_and_verifies(evaluated_repo, capsys):
+    root, _ = evaluated_repo
+    folder = root / "leaderboard/submissions/tiny-ppo"
+    out = root / "leaderboard/submissions/new.json"
+    figures = sorted((folder / "figures").glob("*.png"))
+    status = main(
+        ["new", str(folder / "result.json"), "--out", str(out), "--root", str(root), "--method", "tiny PPO",
+         "--submitter", "Test Suite", "--contact", "tests", "--seeds", "0", "1", "--timesteps", str(TIMESTEPS),
+         "--link", "code=https://example.org/tiny-ppo", "--figures", *map(str, figures)]
+    )  # fmt: skip
+    assert status == 0
+    assert capsys.readouterr().out.splitlines()[-1] == (
+        "valid: leaderboard/submissions/new.json (auvbench/SingleObstacle-v0, 2 runs)"
+    )
+    data = json.loads(out.read_text())
+    assert data["protocol"] == {"name": "budget", "episodes": None, "timesteps": TIMESTEPS}
+    assert data["result_file"]["path"] == "leaderboard/submissions/tiny-ppo/result.json"
+    assert [(f["kind"], Path(f["path"]).name) for f in data["figures"]] == [
+        ("distance", "distances.png"),
+        ("learning_curve", "learning_curve.png"),
+        ("convergence", "steps_to_convergence.png"),
+        ("trajectory", "trajectories.png"),
+    ]
+    assert verify_submission(validate_submission(out, root), root, reevaluate).verified
+    out.unlink()
