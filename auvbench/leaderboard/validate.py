@@ -23,6 +23,8 @@ from auvbench import scenarios
 from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
 
 MAX_JSON_BYTES = 50_000_000
+MAX_FILE_BYTES = 10_000_000
+"""Largest file a submission may reference (agents, logs, figures, result): the repository stays small."""
 MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
 """``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
 GYM_ID = re.compile(r"^(?:auvbench/)?(?P<name>[A-Za-z0-9_]+)-v(?P<version>[0-9]+)$")
@@ -151,6 +153,10 @@ def _check_file(root: Path, entry: Mapping[str, Any], where: str, problems: list
         return None
     if not path.is_file():
         problems.append(f"{where}.path: no file {entry['path']!r} in the repository")
+        return None
+    size = path.stat().st_size
+    if size > MAX_FILE_BYTES:
+        problems.append(f"{where}.path: {entry['path']!r} is {size} bytes, more than the {MAX_FILE_BYTES} allowed")
         return None
     actual = sha256_file(path)
     if actual != entry["sha256"]:

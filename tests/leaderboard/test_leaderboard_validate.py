@@ -85,6 +85,15 @@ def test_edited_agent_fails_its_sha256(repo, make_submission):
     assert line.endswith(f"the submission says {data['result']['agents'][1]['sha256']}")
 
 
+def test_large_files_are_refused(repo, make_submission):
+    path, data = make_submission()
+    (repo / data["result"]["agents"][0]["path"]).write_bytes(b"\0" * 10_000_001)
+    assert problems_of(path, repo) == [
+        "$.result.agents[0].path: 'leaderboard/submissions/et-sac/seed0/agent.zip' is 10000001 bytes, more than "
+        "the 10000000 allowed"
+    ]
+
+
 def test_missing_log_is_named(repo, make_submission):
     path, data = make_submission()
     (repo / data["result"]["logs"][0]["path"]).unlink()
