@@ -137,6 +137,11 @@ def run(args: argparse.Namespace) -> None:
     env = gym.make(scenario.gym_id, **env_kwargs)
     observation_space, action_space = env.observation_space, env.action_space
     env.close()
+    import torch
+
+    # one observation at a time through a small MLP: extra intra-op threads only add synchronisation
+    # (22x slower on a busy 2-core machine, same actions)
+    torch.set_num_threads(1)
     agents = [
         load_agent(path, observation_space, action_space, algo=args.algo, trust=args.trust) for path in args.agents
     ]
