@@ -210,7 +210,10 @@ def replace_table(readme: str, table: str) -> str:
 
 def render_outputs(root: Path, leaderboard: Mapping[str, Any]) -> dict[str, str]:
     """Repository-relative path -> generated text, for the JSON, the README and the page."""
-    readme = (Path(root) / README).read_text(encoding="utf-8")
+    try:
+        readme = (Path(root) / README).read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise BuildError([f"{README}: missing; it holds the text around the generated table"]) from None
     return {
         LEADERBOARD_JSON: dump_json(leaderboard),
         README: replace_table(readme, render_tables(leaderboard["entries"])),

@@ -78,6 +78,12 @@ def test_readme_without_markers_is_an_error(repo, make_submission):
         plan(repo, REGISTRY)
 
 
+def test_missing_readme_is_an_error(repo):
+    (repo / README).unlink()
+    with pytest.raises(BuildError, match=r"leaderboard/README\.md: missing"):
+        plan(repo, REGISTRY)
+
+
 def test_no_submissions_gives_an_empty_leaderboard(repo):
     result = plan(repo, REGISTRY)
     assert result.leaderboard["entries"] == []
@@ -147,6 +153,17 @@ def test_a_version_bump_retires_old_entries(repo, make_submission):
     readme = result.outputs[README]
     assert readme.index("### `auvbench/SingleObstacle-v1`") < readme.index("### Retired entries")
     assert "| Old | auvbench/SingleObstacle-v0 | 2/3 |" in readme
+
+    def evaluator(result, root):
+        assert result["scenario"]["version"] == 1, "retired entries must not be re-evaluated"
+        return copy.deepcopy(result)
+
+    old = plan(repo, bumped, evaluator).leaderboard["entries"][1]
+    assert old["verified"] is False
+    assert old["verification"] == (
+        "not verified: scenario SingleObstacle is now at version 1; entries for version 0 are retired and "
+        "not re-evaluated"
+    )
 
 
 def test_env_kwargs_make_a_separate_task(repo, make_submission):
