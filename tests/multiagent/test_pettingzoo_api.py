@@ -6,6 +6,14 @@ from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
 from auvbench.multiagent import env, parallel_env
 from auvbench.scenarios import PAPER_SCENARIOS, names
 
+# By design, not defects: AUVs and obstacles have different spaces, and a random layout with fewer moving obstacles
+# than the family's maximum leaves some possible_agents out of the episode.
+pytestmark = [
+    pytest.mark.filterwarnings("ignore:Agents have different observation space sizes"),
+    pytest.mark.filterwarnings("ignore:Observations are different shapes"),
+    pytest.mark.filterwarnings("ignore:No agents present but not all possible_agents"),
+]
+
 CONFIGURATIONS = (
     [{"scenario": name} for name in names()]
     + [{"scenario": name, "n_auvs": 2} for name in PAPER_SCENARIOS]
