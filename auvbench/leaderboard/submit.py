@@ -12,8 +12,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from auvbench.evaluate.loading import sha256_file
 from auvbench.leaderboard.schema import SUBMISSION_SCHEMA_VERSION
-from auvbench.leaderboard.validate import sha256_file
 
 FIGURE_KINDS = {
     "trajectories": "trajectory",

@@ -11,7 +11,6 @@ carries them all, so a contributor sees every problem in one run.
 from __future__ import annotations
 
 import datetime
-import hashlib
 import json
 import re
 from collections.abc import Mapping
@@ -20,6 +19,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from auvbench import scenarios
+from auvbench.evaluate.loading import sha256_file
 from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
 
 MAX_JSON_BYTES = 50_000_000
@@ -60,15 +60,6 @@ class ValidSubmission:
     def retired(self) -> bool:
         """The scenario was bumped past the version this entry was evaluated on."""
         return self.result["scenario"]["version"] < self.current_version
-
-
-def sha256_file(path: Path) -> str:
-    """Hex sha256 of a file's bytes."""
-    digest = hashlib.sha256()
-    with path.open("rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 def _reject_constant(name: str) -> Any:
