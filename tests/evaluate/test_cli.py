@@ -66,16 +66,15 @@ def test_tiny_trained_agents_evaluate_end_to_end(tmp_path) -> None:
     assert figures == ["distances.png", "learning_curve.png", "steps_to_convergence.png", "trajectories.png"]
 
 
-@pytest.mark.slow
-def test_malicious_zip_fails_with_one_line_and_runs_nothing(agent_zips, tmp_path) -> None:
+def test_malicious_zip_fails_with_one_line_and_runs_nothing(agent_zips, tmp_path, capsys) -> None:
     target = tmp_path / "pwned"
     evil = rewrite_zip(agent_zips["ppo_default"], tmp_path / "evil.zip", members={"policy.pth": payload(target)})
-    done = run_cli(str(evil), "--scenario", SCENARIO, cwd=tmp_path)
-    assert done.returncode == 1
-    lines = done.stderr.strip().splitlines()
+    assert main([str(evil), "--scenario", SCENARIO]) == 1
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
     assert len(lines) == 1 and "refused: 'policy.pth' is not a plain tensor state dict" in lines[0]
     assert not target.exists()
-    assert done.stdout == ""
+    assert captured.out == ""
 
 
 def test_failures_exit_1_with_one_line(agent_zips, tmp_path, capsys) -> None:
