@@ -195,10 +195,14 @@ class AUVParallelEnv(ParallelEnv):
         return observations, infos
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
-        """One control step of every agent in ``agents``; each needs an action in ``actions``."""
+        """One control step of every agent in ``agents``; each needs an action in ``actions`` (actions of agents
+        that have finished are ignored, names that are no agent's raise ValueError)."""
         missing = [agent for agent in self.agents if agent not in actions]
         if missing:
             raise ValueError(f"actions must hold one action per live agent; missing {missing}")
+        unknown = [agent for agent in actions if agent not in self._observation_spaces]
+        if unknown:
+            raise ValueError(f"actions name unknown agents {unknown}; possible agents are {self.possible_agents}")
         live = list(self.agents)
         delta_max = self._single.model.delta_max
         commands = {i: _rudder_fraction(actions[name]) * delta_max for name, i in self._live_auvs()}

@@ -75,6 +75,8 @@ def test_invalid_actions_name_the_agent():
         env.step({"auv_0": STRAIGHT, "obstacle_0": [0.0, 0.0, 1.0], "obstacle_1": [0.0, 0.0]})
     with pytest.raises(ValueError, match=r"missing \['obstacle_1'\]"):
         env.step({"auv_0": STRAIGHT, "obstacle_0": [0.0, 0.0]})
+    with pytest.raises(ValueError, match=r"unknown agents \['auv0'\]"):
+        env.step({"auv_0": STRAIGHT, "auv0": STRAIGHT, "obstacle_0": [0.0, 0.0], "obstacle_1": [0.0, 0.0]})
     with pytest.raises(ValueError, match="rudder"):
         env.step({"auv_0": [math.inf], "obstacle_0": [0.0, 0.0], "obstacle_1": [0.0, 0.0]})
 
