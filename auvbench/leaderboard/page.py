@@ -104,6 +104,8 @@ SCRIPT = """
 SCRIPT_HASH = base64.b64encode(hashlib.sha256(SCRIPT.encode("utf-8")).digest()).decode("ascii")
 CSP = f"default-src 'none'; img-src 'self' file:; style-src 'unsafe-inline'; script-src 'sha256-{SCRIPT_HASH}'"
 
+EMPTY = '<p class="note">No submissions yet: CONTRIBUTING.md says how to add the first one.</p>\n'
+
 NUMERIC = frozenset({"rank", "success", "min_distance", "steps", "iqm_success", "iqm_return", "verified"})
 CELL_CLASS = {**dict.fromkeys(NUMERIC, "num"), "scenario": "task", "date": "date"}
 
@@ -187,7 +189,7 @@ Retired entries (older scenario versions) are greyed and unranked. Click a colum
 {rows}
 </tbody>
 </table>
-<script>{SCRIPT}</script>
+{EMPTY if not entries else ""}<script>{SCRIPT}</script>
 </body>
 </html>
 """
