@@ -172,8 +172,9 @@ class PrioritizedReplayBuffer(ReplayBuffer):
 
     def _set_priorities(self, indices: np.ndarray, priorities: np.ndarray) -> None:
         scaled = priorities**self.alpha
-        self._sum_tree.update(indices, scaled)
-        self._min_tree.update(indices, scaled)
+        levels = self._sum_tree.ancestor_levels(indices) if indices.size > 1 else None
+        self._sum_tree.update(indices, scaled, levels)
+        self._min_tree.update(indices, scaled, levels)
 
 
 class PERSAC(SAC):

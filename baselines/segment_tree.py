@@ -8,6 +8,9 @@ cost per batch is O(log N) numpy calls rather than O(batch · log N) Python step
 
 from __future__ import annotations
 
+import operator
+from collections.abc import Callable
+
 import numpy as np
 
 
@@ -17,6 +20,9 @@ class SegmentTree:
     ``capacity`` leaves (rounded up to a power of two) hold the values; every inner node holds
     ``op`` of its two children. Leaves that were never set hold ``neutral``.
     """
+
+    _scalar_op: Callable[[float, float], float]
+    """The Python-scalar twin of ``op``, a class attribute so that pickled trees (checkpoints) hold only data."""
 
     def __init__(self, capacity: int, op: np.ufunc, neutral: float) -> None:
         if capacity < 1:
@@ -36,23 +42,49 @@ class SegmentTree:
         """The values stored at leaf ``indices``."""
         return self._tree[self._n_leaves + np.asarray(indices, dtype=np.int64)]
 
-    def update(self, indices: np.ndarray, values: np.ndarray) -> None:
-        """Set leaf ``indices`` to ``values`` and recompute their ancestors.
+    def ancestor_levels(self, indices: np.ndarray) -> list[np.ndarray]:
+        """The distinct ancestors of leaf ``indices``, level by level from the leaves' parents to the root.
+
+        Trees of the same capacity share them, so a caller updating several trees computes them once.
+        """
+        nodes = np.sort(self._n_leaves + np.asarray(indices, dtype=np.int64))
+        levels = []
+        for _ in range(self._depth):
+            nodes = nodes // 2
+            # nodes stay sorted, so dropping repeats is a comparison with the neighbour (no np.unique)
+            nodes = nodes[np.concatenate(([True], nodes[1:] != nodes[:-1]))]
+            levels.append(nodes)
+        return levels
+
+    def update(self, indices: np.ndarray, values: np.ndarray, levels: list[np.ndarray] | None = None) -> None:
+        """Set leaf ``indices`` to ``values`` and recompute their ancestors (``levels``, if already known).
 
         A duplicated index gets one of its values, unspecified which: pass unique indices.
         """
         indices = np.asarray(indices, dtype=np.int64)
         if indices.size and (indices.min() < 0 or indices.max() >= self.capacity):
             raise IndexError(f"leaf indices must be in [0, {self.capacity}), got {indices.min()}…{indices.max()}")
-        nodes = self._n_leaves + indices
-        self._tree[nodes] = values
-        for _ in range(self._depth):
-            nodes = np.unique(nodes // 2)
+        if indices.size == 1 and levels is None:
+            self._update_one(int(indices[0]), float(np.asarray(values).reshape(-1)[0]))
+            return
+        self._tree[self._n_leaves + indices] = values
+        for nodes in self.ancestor_levels(indices) if levels is None else levels:
             self._tree[nodes] = self._op(self._tree[2 * nodes], self._tree[2 * nodes + 1])
+
+    def _update_one(self, index: int, value: float) -> None:
+        """The one-leaf update (every new transition) in plain Python: faster than numpy on scalars."""
+        tree, op = self._tree, self._scalar_op
+        node = self._n_leaves + index
+        tree[node] = value
+        for _ in range(self._depth):
+            node //= 2
+            tree[node] = op(tree[2 * node], tree[2 * node + 1])
 
 
 class SumTree(SegmentTree):
     """Sum segment tree with a batched prefix-sum search."""
+
+    _scalar_op = staticmethod(operator.add)
 
     def __init__(self, capacity: int) -> None:
         super().__init__(capacity, np.add, 0.0)
@@ -76,6 +108,8 @@ class SumTree(SegmentTree):
 
 class MinTree(SegmentTree):
     """Min segment tree; unset leaves hold +inf."""
+
+    _scalar_op = staticmethod(min)
 
     def __init__(self, capacity: int) -> None:
         super().__init__(capacity, np.minimum, np.inf)

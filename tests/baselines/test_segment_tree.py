@@ -47,3 +47,12 @@ def test_min_tree_tracks_the_smallest_set_leaf():
 def test_update_rejects_indices_outside_the_capacity():
     with pytest.raises(IndexError, match="leaf indices"):
         SumTree(4).update(np.array([4]), np.array([1.0]))
+
+
+def test_one_leaf_updates_and_batch_updates_build_the_same_tree():
+    values = np.random.default_rng(3).uniform(size=37)
+    one_by_one, batched = SumTree(37), SumTree(37)
+    for i, value in enumerate(values):
+        one_by_one.update(np.array([i]), np.array([value]))
+    batched.update(np.arange(37), values)
+    np.testing.assert_allclose(one_by_one._tree, batched._tree, rtol=1e-12)
