@@ -20,12 +20,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import gymnasium as gym
-
-from auvbench.evaluate.loading import ALGO_FAMILIES, load_agent
-from auvbench.evaluate.result import AgentInfo, build_result, dumps_result, write_result
-from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES, evaluate_policy, resolve_seeds
-from auvbench.scenarios import get
+from auvbench.evaluate.agents import evaluate_agent_files
+from auvbench.evaluate.loading import ALGO_FAMILIES
+from auvbench.evaluate.result import dumps_result, write_result
+from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -131,33 +129,22 @@ def build_parser() -> argparse.ArgumentParser:
 
 def run(args: argparse.Namespace) -> None:
     """Evaluate, write the result and the plots."""
-    scenario = get(args.scenario)
-    env_kwargs = dict(args.env_kwargs)
-    seeds = resolve_seeds(scenario, args.seeds, args.episodes)
-    env = gym.make(scenario.gym_id, **env_kwargs)
-    observation_space, action_space = env.observation_space, env.action_space
-    env.close()
     import torch
 
     # one observation at a time through a small MLP: extra intra-op threads only add synchronisation
     # (22x slower on a busy 2-core machine, same actions)
     torch.set_num_threads(1)
-    agents = [
-        load_agent(path, observation_space, action_space, algo=args.algo, trust=args.trust) for path in args.agents
-    ]
-    logs = expand_logs(args.logs)
-    evaluations = [
-        evaluate_policy(
-            agent.policy,
-            scenario,
-            seeds=seeds,
-            env_kwargs=env_kwargs,
-            progress=not args.no_progress,
-            label=f"{Path(agent.path).name} ({i + 1}/{len(agents)})",
-        )
-        for i, agent in enumerate(agents)
-    ]
-    result = build_result(evaluations, [AgentInfo(a.path, a.sha256, a.algo) for a in agents], logs)
+    result = evaluate_agent_files(
+        args.agents,
+        args.scenario,
+        seeds=args.seeds,
+        n_episodes=args.episodes,
+        env_kwargs=dict(args.env_kwargs),
+        algo=args.algo,
+        trust=args.trust,
+        log_paths=expand_logs(args.logs),
+        progress=not args.no_progress,
+    )
     if args.out is None:
         sys.stdout.write(dumps_result(result))
     else:

@@ -1,0 +1,63 @@
+"""Evaluating SB3 agent files end to end: load, roll out, build the result (what the CLI runs).
+
+The leaderboard's re-evaluation and ``python -m auvbench.evaluate`` share this one function, so a
+submitted result and its verification are computed the same way.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+
+from auvbench.evaluate.loading import load_agent
+from auvbench.evaluate.result import AgentInfo, build_result
+from auvbench.evaluate.rollout import evaluate_policy, resolve_seeds
+from auvbench.scenarios import Scenario, get
+
+
+def evaluate_agent_files(
+    agent_paths: Sequence[str | Path],
+    scenario: str | Scenario,
+    *,
+    seeds: Sequence[int] | None = None,
+    n_episodes: int | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    algo: str | None = None,
+    trust: bool = False,
+    log_paths: Sequence[str | Path] = (),
+    progress: bool = True,
+) -> dict[str, Any]:
+    """The result document of SB3 agent zips (one per run) on a scenario.
+
+    Args:
+        agent_paths: the agent zips, loaded safely (``loading``) unless ``trust``.
+        scenario: a scenario name or gym id.
+        seeds, n_episodes: the reset seeds (see ``rollout.resolve_seeds``).
+        env_kwargs: keyword arguments of the env; they must be those the agents were trained with.
+        algo: the agents' algorithm; inferred from each zip when None.
+        trust: load with SB3's ``load`` (unpickles the zips).
+        log_paths: the runs' SB3 Monitor CSVs.
+        progress: show a progress bar per agent.
+    """
+    resolved = scenario if isinstance(scenario, Scenario) else get(scenario)
+    kwargs = dict(env_kwargs or {})
+    chosen = resolve_seeds(resolved, seeds, n_episodes)
+    env = gym.make(resolved.gym_id, **kwargs)
+    observation_space, action_space = env.observation_space, env.action_space
+    env.close()
+    agents = [load_agent(path, observation_space, action_space, algo=algo, trust=trust) for path in agent_paths]
+    evaluations = [
+        evaluate_policy(
+            agent.policy,
+            resolved,
+            seeds=chosen,
+            env_kwargs=kwargs,
+            progress=progress,
+            label=f"{Path(agent.path).name} ({i + 1}/{len(agents)})",
+        )
+        for i, agent in enumerate(agents)
+    ]
+    return build_result(evaluations, [AgentInfo(a.path, a.sha256, a.algo) for a in agents], log_paths)
