@@ -1,0 +1,165 @@
+"""The reference runs of issue 7, in priority order, and the resumable driver that trains them.
+
+    python -m baselines.reference_plan run --out leaderboard/reference/runs --workers 2
+    python -m baselines.reference_plan status --out leaderboard/reference/runs
+    python -m baselines.reference_plan commands        # the equivalent ``python -m baselines.sweep`` calls
+
+The plan (78 runs, every one SPEC §8's protocol: 500 episodes of at most 300 steps):
+
+1. ``paper``: ET-PPO, ET-SAC, ET-SAC-PER and ET-SAC-ERE on the three paper scenarios, seed 0 of all
+   twelve method × scenario pairs first, then seed 1, then seed 2 (36 runs);
+2. ``ablation``: ET-SAC-ERE with ``reward="plain"`` (tag ``plain``) and with ``observation="oracle"``
+   (tag ``oracle``) on the three paper scenarios, seeds 0, 1, 2 (18 runs);
+3. ``random``: the four methods on RandomStatic-v0 and RandomDynamic-v0 with the same 500-episode
+   budget (training layouts from the env's training seeds; the evaluator scores them on the first
+   100 held-out test seeds), seeds 0, 1, 2 (24 runs).
+
+All runs go to one process pool in that order, so no core idles between the stages; every run is
+``baselines.train.run`` through ``baselines.sweep.sweep``: complete runs are skipped, interrupted ones
+resume from their latest checkpoint.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+PAPER_SCENARIOS = ("auvbench/SingleObstacle-v0", "auvbench/MultiObstacle-v0", "auvbench/DynamicObstacle-v0")
+RANDOM_SCENARIOS = ("auvbench/RandomStatic-v0", "auvbench/RandomDynamic-v0")
+METHODS = ("et-ppo", "et-sac", "et-sac-per", "et-sac-ere")
+SEEDS = (0, 1, 2)
+EPISODES = 500
+"""Episode budget of every reference run (the paper's protocol; the random scenarios use it too)."""
+ABLATIONS: dict[str, dict[str, Any]] = {"plain": {"reward": "plain"}, "oracle": {"observation": "oracle"}}
+"""Ablation tag -> env kwargs; both ablate ET-SAC-ERE."""
+ABLATED_METHOD = "et-sac-ere"
+DEFAULT_OUT = Path("leaderboard/reference/runs")
+
+
+@dataclass(frozen=True)
+class PlannedRun:
+    """One reference run: what to train, and which stage of the plan it belongs to."""
+
+    stage: str
+    algo: str
+    scenario: str
+    seed: int
+    tag: str | None = None
+
+    @property
+    def env_kwargs(self) -> dict[str, Any]:
+        return dict(ABLATIONS[self.tag]) if self.tag else {}
+
+    @property
+    def method(self) -> str:
+        """Folder name of the method: ``<algo>`` or ``<algo>-<tag>``."""
+        return self.algo if self.tag is None else f"{self.algo}-{self.tag}"
+
+    def run_dir(self, out: Path) -> Path:
+        """``<out>/<scenario name>/<method>/seed<seed>``, the layout of ``baselines.train``."""
+        return Path(out) / self.scenario.split("/")[-1] / self.method / f"seed{self.seed}"
+
+
+def plan() -> list[PlannedRun]:
+    """Every reference run, highest priority first."""
+    runs = [PlannedRun("paper", a, s, seed) for seed in SEEDS for s in PAPER_SCENARIOS for a in METHODS]
+    runs += [
+        PlannedRun("ablation", ABLATED_METHOD, s, seed, tag)
+        for seed in SEEDS
+        for tag in ABLATIONS
+        for s in PAPER_SCENARIOS
+    ]
+    runs += [PlannedRun("random", a, s, seed) for seed in SEEDS for s in RANDOM_SCENARIOS for a in METHODS]
+    return runs
+
+
+def is_run_complete(run_dir: Path) -> bool:
+    """A run is complete once the evaluator wrote its ``result.json``."""
+    return (Path(run_dir) / "result.json").is_file()
+
+
+def sweep_commands(out: Path = DEFAULT_OUT, workers: int = 2) -> list[str]:
+    """The ``python -m baselines.sweep`` calls that train the same runs (stage by stage, seed by seed)."""
+    paper, random = " ".join(PAPER_SCENARIOS), " ".join(RANDOM_SCENARIOS)
+    common = f"--out {out} --workers {workers} --episodes {EPISODES}"
+    lines = [f"python -m baselines.sweep --algos all --scenarios {paper} --seeds {seed} {common}" for seed in SEEDS]
+    for tag, kwargs in ABLATIONS.items():
+        flags = " ".join(f"--env-kwarg {key}='{json.dumps(value)}'" for key, value in kwargs.items())
+        lines.append(
+            f"python -m baselines.sweep --algos {ABLATED_METHOD} --scenarios {paper} --seeds 0 1 2 {common} "
+            f"{flags} --tag {tag}"
+        )
+    lines.append(f"python -m baselines.sweep --algos all --scenarios {random} --seeds 0 1 2 {common}")
+    return lines
+
+
+def run_plan(out: Path, workers: int, runs: Sequence[PlannedRun] | None = None) -> int:
+    """Train every planned run that is not complete (one pool, plan order); 0 if none failed."""
+    from baselines.sweep import sweep
+    from baselines.train import RunSpec
+
+    specs = [
+        RunSpec(
+            algo=r.algo,
+            scenario=r.scenario,
+            seed=r.seed,
+            out=out,
+            episodes=EPISODES,
+            env_kwargs=r.env_kwargs,
+            tag=r.tag,
+        )
+        for r in (plan() if runs is None else runs)
+    ]
+    outcomes = sweep(specs, "local", workers, progress=False)
+    failed = [o for o in outcomes if o.failed]
+    print(f"{len(outcomes) - len(failed)} of {len(outcomes)} runs done, {len(failed)} failed", flush=True)
+    return 1 if failed else 0
+
+
+def status(out: Path) -> list[dict[str, Any]]:
+    """Per planned run: complete or not, episodes logged so far."""
+    from baselines.train import episodes_logged
+
+    rows = []
+    for r in plan():
+        folder = r.run_dir(out)
+        rows.append(
+            {
+                "stage": r.stage,
+                "run": str(folder),
+                "complete": is_run_complete(folder),
+                "episodes": episodes_logged(folder / "monitor.csv"),
+            }
+        )
+    return rows
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m baselines.reference_plan", description=__doc__.split("\n")[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    for name in ("run", "status", "commands"):
+        command = sub.add_parser(name)
+        command.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"root of the runs (default {DEFAULT_OUT})")
+        command.add_argument("--workers", type=int, default=2, help="worker processes (default 2)")
+    args = parser.parse_args(argv)
+    if args.command == "run":
+        return run_plan(args.out, args.workers)
+    if args.command == "commands":
+        print("\n".join(sweep_commands(args.out, args.workers)))
+        return 0
+    rows = status(args.out)
+    for row in rows:
+        state = "complete" if row["complete"] else f"{row['episodes']:>3} episodes"
+        print(f"{row['stage']:<9} {row['run']}: {state}")
+    done = sum(row["complete"] for row in rows)
+    print(f"{done} of {len(rows)} runs complete")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

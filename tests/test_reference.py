@@ -1,0 +1,153 @@
+"""The reference runs' plan, submissions and report (baselines/reference_plan.py, reference.py, report.py).
+
+Two real, tiny ET-PPO runs (2 episodes, the 16x16 test config) in a repository made in tmp_path go
+through the evaluator, a submission that validates and verifies, and the generated report.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+import torch
+
+from baselines import reference, report
+from baselines.reference_plan import DEFAULT_OUT, PlannedRun, plan, sweep_commands
+from baselines.sweep import build_parser, specs_from_args
+from baselines.train import RunSpec, run
+
+torch.set_num_threads(1)
+TEST_CONFIGS = Path(__file__).parent / "baselines" / "configs"
+SCENARIO = "auvbench/SingleObstacle-v0"
+
+
+@pytest.fixture(scope="module")
+def repo(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A repository root with two complete ET-PPO runs (seeds 0, 1) and an interrupted one (seed 2)."""
+    root = tmp_path_factory.mktemp("repo")
+    for seed in (0, 1):
+        spec = RunSpec("et-ppo", SCENARIO, seed, out=root / DEFAULT_OUT, episodes=2, config_dir=TEST_CONFIGS)
+        run(spec)
+    partial = root / PlannedRun("paper", "et-ppo", SCENARIO, 2).run_dir(DEFAULT_OUT)
+    partial.mkdir(parents=True)
+    shutil.copy(root / PlannedRun("paper", "et-ppo", SCENARIO, 0).run_dir(DEFAULT_OUT) / "monitor.csv", partial)
+    return root
+
+
+def test_plan_puts_seed_0_of_every_paper_pair_first_then_ablation_then_random():
+    runs = plan()
+    assert len(runs) == 36 + 18 + 24 and len(set(runs)) == len(runs)
+    assert {(r.stage, r.seed) for r in runs[:12]} == {("paper", 0)}
+    assert len({(r.algo, r.scenario) for r in runs[:12]}) == 12
+    assert [r.stage for r in runs] == sorted((r.stage for r in runs), key=["paper", "ablation", "random"].index)
+    assert {r.env_kwargs.get("reward") for r in runs if r.tag == "plain"} == {"plain"}
+    assert {r.env_kwargs.get("observation") for r in runs if r.tag == "oracle"} == {"oracle"}
+
+
+def test_sweep_commands_train_exactly_the_planned_runs():
+    """The documented ``python -m baselines.sweep`` calls (shell-quoted JSON values) give the same runs."""
+    import shlex
+
+    specs = []
+    for line in sweep_commands():
+        args = build_parser().parse_args(shlex.split(line)[3:])
+        specs += specs_from_args(args)
+    got = {(s.algo, s.scenario, s.seed, s.tag, json.dumps(s.env_kwargs), s.episodes) for s in specs}
+    want = {(r.algo, r.scenario, r.seed, r.tag, json.dumps(r.env_kwargs), 500) for r in plan()}
+    assert got == want
+
+
+def test_collect_keeps_only_complete_runs(repo):
+    entries = reference.collect(repo)
+    assert [(e.scenario, e.method, e.seeds, e.episodes) for e in entries] == [(SCENARIO, "et-ppo", (0, 1), 2)]
+    assert reference.collect(repo, min_seeds=3) == []
+
+
+def test_submissions_validate_verify_and_rerun_is_a_no_op(repo, capsys):
+    assert reference.main(["submissions", "--root", str(repo), "--no-build"]) == 0
+    out = capsys.readouterr().out
+    assert "evaluated" in out and "written" in out
+    entry = reference.collect(repo)[0]
+    result = json.loads((repo / entry.result_path).read_text())
+    assert [a["path"] for a in result["agents"]] == [f"{d.as_posix()}/agent.zip" for d in entry.run_dirs]
+    assert result["metrics"]["n_runs"] == 2
+    submission = json.loads((repo / entry.submission_path).read_text())
+    assert submission["method"]["name"] == "ET-PPO" and submission["seeds"] == [0, 1]
+    assert submission["protocol"] == {"name": "budget", "episodes": 2, "timesteps": None}
+    assert "seeds 2 not complete yet" in submission["method"]["description"]
+    assert {f["kind"] for f in submission["figures"]} == {"trajectory", "distance", "learning_curve", "convergence"}
+    before = (repo / entry.submission_path).read_bytes()
+    assert reference.main(["submissions", "--root", str(repo), "--no-build", "--no-verify"]) == 0
+    assert "up to date" in capsys.readouterr().out
+    assert (repo / entry.submission_path).read_bytes() == before
+
+
+def test_an_edited_agent_is_re_evaluated(repo, tmp_path):
+    root = tmp_path / "copy"
+    shutil.copytree(repo, root)
+    entry = reference.collect(root)[0]
+    if not (root / entry.result_path).is_file():
+        reference.evaluate_entry(entry, root)
+    assert reference.is_up_to_date(entry, root)
+    shutil.copy(root / entry.run_dirs[1] / "agent.zip", root / entry.run_dirs[0] / "agent.zip")
+    assert not reference.is_up_to_date(entry, root)
+
+
+def test_compare_successes_verdicts():
+    assert reference_verdicts() == [
+        "matches",
+        "fewer than the paper",
+        "more than the paper",
+        "already fewer than the paper",
+        "already more than the paper",
+        "consistent so far (2 of 3 runs)",
+    ]
+
+
+def reference_verdicts() -> list[str]:
+    cases = [(3, 3, 3), (2, 3, 3), (2, 3, 1), (0, 1, 3), (2, 2, 1), (1, 2, 2)]
+    return [report.compare_successes(ours, runs, paper) for ours, runs, paper in cases]
+
+
+def fake_results(result: dict) -> dict:
+    """Four methods and the two ablations on SingleObstacle from one real result, with edited success counts."""
+    counts = {"et-ppo": 0, "et-sac": 1, "et-sac-per": 1, "et-sac-ere": 2, "et-sac-ere-plain": 1, "et-sac-ere-oracle": 2}
+    results = {}
+    for method, count in counts.items():
+        copied = copy.deepcopy(result)
+        copied["metrics"]["success_count"] = count
+        copied["metrics"]["mean_min_distance"] = [3.0 + count]
+        results[method] = copied
+    return {SCENARIO: results}
+
+
+def test_findings_are_computed_from_the_numbers(repo):
+    entry = reference.collect(repo)[0]
+    reference.evaluate_entry(entry, repo)
+    results = fake_results(json.loads((repo / entry.result_path).read_text()))
+    lines = report.findings(results)
+    assert any("ET-SAC-ERE 2/2 vs 3/3: consistent so far (2 of 3 runs)" in line for line in lines)
+    assert any("ET-PPO 0/2 vs 1/3: consistent so far (2 of 3 runs)" in line for line in lines)
+    assert any("ET-SAC-ERE is the best method reproduces" in line for line in lines)
+    assert any("is the same as the paper's" in line for line in lines)
+    assert "MultiObstacle-v0 (Table 2): no complete run yet, nothing to compare." in lines
+    ablation = report.ablation_findings(results)
+    assert any("plain reward) succeeds in 1/2 runs, a success rate lower than" in line for line in ablation)
+    assert any("oracle observation) succeeds in 2/2 runs, a success rate equal to" in line for line in ablation)
+
+
+def test_report_from_real_runs(repo):
+    reference.main(["results", "--root", str(repo)])
+    path = report.write_report(repo)
+    text = path.read_text()
+    assert "| ET-PPO | 2 (2 episodes) | " in text and "| 1 of 3 |" in text and "| 2.1888 |" in text
+    assert "2 of 78 planned runs are complete." in text
+    assert "- SingleObstacle-v0/et-ppo: seed 2" in text and "run_reference.sh" in text
+    assert "CPU hours" in text and "| ET-PPO | 2 |" in text
+    for link in [line for line in text.splitlines() if line.startswith("![")]:
+        assert (path.parent / link.split("](")[1].rstrip(")")).is_file()
+    assert (repo / "docs/figures/reproduction/SingleObstacle-v0/trajectories_et-ppo.png").is_file()
+    assert report.write_report(repo).read_text() == text
