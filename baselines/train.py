@@ -312,7 +312,7 @@ def run(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> str:
     if is_complete(spec):
         return "skipped (complete)"
     paths = RunPaths(spec.run_dir)
-    did = "evaluated" if paths.agent.is_file() else "trained"
+    did = "trained before" if paths.agent.is_file() else "trained"
     if not paths.agent.is_file():
         summary = train(spec, on_episode)
         if summary["resumed_from_episode"] is not None:

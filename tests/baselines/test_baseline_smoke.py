@@ -73,3 +73,16 @@ def test_every_agent_loads_with_the_stock_sb3_class(trained, mode):
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "loaded"
+
+
+@pytest.mark.slow
+def test_a_trained_run_without_result_is_only_evaluated(trained):
+    if not evaluator_available():
+        pytest.skip("auvbench.evaluate is not importable")
+    specs, _ = trained
+    paths = RunPaths(specs["et-ppo"].run_dir)
+    trained_at = paths.agent.stat().st_mtime_ns
+    paths.result.unlink()
+    assert run(specs["et-ppo"]) == "trained before, result.json written"
+    assert paths.agent.stat().st_mtime_ns == trained_at
+    assert json.loads(paths.result.read_text())["agents"][0]["algo"] == "ppo"
