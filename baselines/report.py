@@ -140,6 +140,18 @@ def _seeds(result: Mapping[str, Any]) -> str:
     return f"{result['metrics']['n_runs']}{note}"
 
 
+def trigger_rate(result: Mapping[str, Any]) -> float:
+    """Mean over runs of the fraction of evaluation steps with an obstacle detected (E_d = 1)."""
+    rates = [agent["mean_trigger_rate"] for agent in result["per_agent"]]
+    return sum(rates) / len(rates)
+
+
+def blind_successes(result: Mapping[str, Any]) -> tuple[int, int]:
+    """(successful runs whose evaluation never detected an obstacle, successful runs)."""
+    successful = [agent for agent in result["per_agent"] if agent["final_success"] == 1.0]
+    return sum(agent["mean_trigger_rate"] == 0.0 for agent in successful), len(successful)
+
+
 def compare_successes(ours: int, runs: int, paper: int, paper_runs: int = PAPER_RUNS) -> str:
     """One verdict on a success count: ``matches``, ``differs``, or, with fewer runs than the paper,
     ``consistent so far`` / ``already more`` / ``already fewer``."""
@@ -167,6 +179,14 @@ def findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[str
             verdict = compare_successes(ours, runs, paper.successes[method])
             parts.append(f"{label(method)} {ours}/{runs} vs {paper.successes[method]}/3: {verdict}")
         lines.append(f"{name} ({paper.table}) success counts: " + "; ".join(parts) + ".")
+        blind = [blind_successes(r) for r in found.values()]
+        never, total = sum(b[0] for b in blind), sum(b[1] for b in blind)
+        if never:
+            lines.append(
+                f"{name}: {never} of the {total} successful runs never detect an obstacle in evaluation (trigger "
+                "rate 0): they pass outside every detection circle, consistent with a detour learned for this "
+                "fixed layout rather than a reaction to the event-triggered observation."
+            )
         rates = {m: r["metrics"]["success_count"] / r["metrics"]["n_runs"] for m, r in found.items()}
         if ABLATED_METHOD in rates and len(rates) > 1:
             best = max(rates.values())
@@ -193,12 +213,15 @@ def findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[str
                     + " < ".join(label(m) for m in paper_order)
                     + ")."
                 )
-            closer = [m for m in compared if ours_d[m] < paper.mean_min_distance[m]]
             if compared:
                 lines.append(
-                    f"{name}: our mean minimum distance is below the paper's for "
-                    + (", ".join(label(m) for m in closer) if closer else "no method")
-                    + f" (of {len(compared)} compared)."
+                    f"{name}: mean minimum distance, ours vs the paper's: "
+                    + "; ".join(
+                        f"{label(m)} {ours_d[m]:.2f} vs {paper.mean_min_distance[m]:.2f} m "
+                        f"({'larger' if ours_d[m] > paper.mean_min_distance[m] else 'smaller'})"
+                        for m in compared
+                    )
+                    + "."
                 )
     return lines
 
@@ -272,8 +295,11 @@ def scenario_table(scenario: str, by_method: Mapping[str, Mapping[str, Any]]) ->
     if paper is not None and paper.mean_min_distance is not None:
         head += " mean min distance, m (paper) |"
         rule += "---|"
-    head += " mean min clearance, m | IQM final success [95% CI] | IQM return [95% CI] | median steps to convergence |"
-    rule += "---|---|---|---|"
+    head += (
+        " mean min clearance, m | trigger rate | IQM final success [95% CI] | IQM return [95% CI] |"
+        " median steps to convergence |"
+    )
+    rule += "---|---|---|---|---|"
     rows = [head, rule]
     for method in METHODS:
         result = by_method.get(method)
@@ -288,7 +314,7 @@ def scenario_table(scenario: str, by_method: Mapping[str, Mapping[str, Any]]) ->
         if paper is not None and paper.mean_min_distance is not None:
             row += f" {paper.mean_min_distance[method]:.4f} |"
         row += (
-            f" {_fmt(m['mean_min_clearance'])} | {_interval(m['iqm_final_success'])} | "
+            f" {_fmt(m['mean_min_clearance'])} | {_fmt(trigger_rate(result))} | {_interval(m['iqm_final_success'])} | "
             f"{_interval(m['iqm_return'], 1)} | {_steps(m['median_steps_to_convergence'])} |"
         )
         rows.append(row)
