@@ -9,7 +9,10 @@ Ranking, per task = scenario id at its current version, plus the env kwargs if a
 metrics):
 1. ``success_count``, more is better;
 2. ``min_distance`` = the mean minimum centre distance of the closest obstacle, larger is better (safer:
-   the paper reads a larger minimum distance as a safer avoidance);
+   the paper reads a larger minimum distance as a safer avoidance). Random scenarios have no per-obstacle
+   distance (layouts differ per seed): there ``mean_min_clearance``, the mean minimum distance to the
+   closest obstacle's surface, takes its place, larger is better too. A task is one scenario, so all its
+   entries are ranked by the same quantity;
 3. ``median_steps_to_convergence``, fewer is better, never-converged last.
 Entries equal on all three share a rank (1, 2, 2, 4). Entries of an older scenario version are
 ``retired``: kept, listed apart, not ranked.
@@ -48,8 +51,8 @@ TABLE_END = "<!-- leaderboard-table:end -->"
 NOT_VERIFIED = "not re-evaluated (built without verification)"
 RANKING = (
     "per task (scenario id at its current version, plus env kwargs if any): success_count (more is better), "
-    "then min_distance of the closest obstacle (larger is better: safer), then median_steps_to_convergence "
-    "(fewer is better); nulls rank last"
+    "then min_distance of the closest obstacle (mean_min_clearance on random scenarios; larger is better: "
+    "safer), then median_steps_to_convergence (fewer is better); nulls rank last"
 )
 
 
@@ -113,6 +116,7 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
             "success_count": metrics["success_count"],
             "mean_min_distance": metrics["mean_min_distance"],
             "min_distance": min_distance(metrics["mean_min_distance"]),
+            "mean_min_clearance": metrics["mean_min_clearance"],
             "median_steps_to_convergence": metrics["median_steps_to_convergence"],
             "iqm_final_success": metrics["iqm_final_success"],
             "iqm_return": metrics["iqm_return"],
@@ -129,9 +133,13 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
 
 
 def rank_key(entry: Mapping[str, Any]) -> tuple[float, float, float]:
-    """Smaller is better: (-success_count, -min_distance, steps to convergence); a null ranks last."""
+    """Smaller is better: (-success_count, -distance, steps to convergence); a null ranks last.
+
+    The distance is ``min_distance``, or ``mean_min_clearance`` where there is none (random scenarios).
+    """
     metrics = entry["metrics"]
-    distance, steps = metrics["min_distance"], metrics["median_steps_to_convergence"]
+    distance = metrics["min_distance"] if metrics["min_distance"] is not None else metrics["mean_min_clearance"]
+    steps = metrics["median_steps_to_convergence"]
     return (
         -metrics["success_count"],
         math.inf if distance is None else -distance,

@@ -72,8 +72,8 @@ COLUMNS: tuple[Column, ...] = (
         "Rank",
         lambda e: DASH if e["rank"] is None else str(e["rank"]),
         lambda e: e["rank"],
-        "Rank within the scenario: success count (more is better), then minimum distance (larger is "
-        "better), then steps to convergence (fewer is better)",
+        "Rank within the task: success count (more is better), then minimum distance (larger is "
+        "better; clearance on random scenarios), then steps to convergence (fewer is better)",
     ),
     Column(
         "method",
@@ -102,7 +102,15 @@ COLUMNS: tuple[Column, ...] = (
         min_distance_text,
         lambda e: e["metrics"]["min_distance"],
         "Mean over runs of the minimum centre distance to the closest obstacle, m (larger is safer, "
-        "better); per-obstacle means in parentheses",
+        "better); per-obstacle means in parentheses; a dash on random scenarios",
+    ),
+    Column(
+        "clearance",
+        "Min. clearance (m)",
+        lambda e: number(e["metrics"]["mean_min_clearance"]),
+        lambda e: e["metrics"]["mean_min_clearance"],
+        "Mean minimum distance to the closest obstacle surface, m (larger is safer; ranks random "
+        "scenarios in place of the minimum distance)",
     ),
     Column(
         "steps",

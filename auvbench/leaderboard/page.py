@@ -106,7 +106,7 @@ CSP = f"default-src 'none'; img-src 'self' file:; style-src 'unsafe-inline'; scr
 
 EMPTY = '<p class="note">No submissions yet: CONTRIBUTING.md says how to add the first one.</p>\n'
 
-NUMERIC = frozenset({"rank", "success", "min_distance", "steps", "iqm_success", "iqm_return", "verified"})
+NUMERIC = frozenset({"rank", "success", "min_distance", "clearance", "steps", "iqm_success", "iqm_return", "verified"})
 CELL_CLASS = {**dict.fromkeys(NUMERIC, "num"), "scenario": "task", "date": "date"}
 
 

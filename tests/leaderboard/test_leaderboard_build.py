@@ -64,11 +64,11 @@ def test_readme_table_is_regenerated_between_the_markers(repo, make_submission):
     assert "old table" not in readme
     assert "### `auvbench/SingleObstacle-v0`" in readme
     assert (
-        "| 1 | Bravo | 3/3 | 2.50 | 9000 | 0.67 [0.00, 1.00] | -50.00 [-60.00, -40.00] | paper (500 episodes) "
-        "| no | Ada Lovelace | 2026-12-01 |"
+        "| 1 | Bravo | 3/3 | 2.50 | 3.00 | 9000 | 0.67 [0.00, 1.00] | -50.00 [-60.00, -40.00] | "
+        "paper (500 episodes) | no | Ada Lovelace | 2026-12-01 |"
     ) in readme
-    assert "| 4 | Alpha | 2/3 | 4.00 (4.00, 5.00) | 3000 |" in readme
-    assert "| 6 | Foxtrot | 2/3 | 4.00 | — |" in readme
+    assert "| 4 | Alpha | 2/3 | 4.00 (4.00, 5.00) | 3.00 | 3000 |" in readme
+    assert "| 6 | Foxtrot | 2/3 | 4.00 | 3.00 | — |" in readme
 
 
 def test_readme_without_markers_is_an_error(repo, make_submission):
@@ -164,6 +164,26 @@ def test_a_version_bump_retires_old_entries(repo, make_submission):
         "not verified: scenario SingleObstacle is now at version 1; entries for version 0 are retired and "
         "not re-evaluated"
     )
+
+
+def test_random_scenarios_rank_by_clearance(repo, make_submission):
+    def random_scenario(clearance):
+        def edit(data):
+            data["result"]["scenario"].update(id="auvbench/RandomStatic-v0", name="RandomStatic", randomised=True)
+            data["result"]["metrics"].update(mean_min_distance=None, mean_min_clearance=clearance)
+
+        return edit
+
+    make_submission("Close", edit=random_scenario(2.0))
+    make_submission("Wide", edit=random_scenario(3.5))
+    make_submission("Unknown", edit=random_scenario(None))
+    entries = build_leaderboard(repo, REGISTRY)["entries"]
+    assert [(e["method"]["name"], e["rank"], e["metrics"]["min_distance"]) for e in entries] == [
+        ("Wide", 1, None),
+        ("Close", 2, None),
+        ("Unknown", 3, None),
+    ]
+    assert "| 1 | Wide | 2/3 | — | 3.50 | 2000 |" in plan(repo, REGISTRY).outputs[README]
 
 
 def test_env_kwargs_make_a_separate_task(repo, make_submission):
