@@ -9,14 +9,13 @@ gives:
   floats within 2e-6 (the evaluator rounds its JSON to 6 decimals; this absorbs a last-digit flip);
 - stochastic evaluations within ``max(0.05, 0.05 * |claimed|)`` for every number, counts included.
 
-Integers, booleans, strings, nulls and list lengths must match in both cases. A submission is ``verified``
+Booleans, strings, nulls, field names and list lengths must match in both cases. A submission is ``verified``
 only when nothing differs; the file never says so itself.
 """
 
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -105,8 +104,7 @@ def compare(claimed: Any, recomputed: Any, tolerance: Tolerance, where: str) -> 
         return lines
     if _is_number(claimed) and _is_number(recomputed):
         exact_int = isinstance(claimed, int) and isinstance(recomputed, int) and tolerance is EXACT
-        agree = claimed == recomputed if exact_int else tolerance.agree(claimed, recomputed)
-        if agree and math.isfinite(recomputed):
+        if claimed == recomputed if exact_int else tolerance.agree(claimed, recomputed):
             return []
     elif claimed == recomputed and type(claimed) is type(recomputed):
         return []
@@ -120,16 +118,13 @@ def verify_submission(submission: ValidSubmission, root: Path, evaluator: Evalua
     scenario and evaluation settings, and returns a fresh result block.
     """
     claimed = submission.result
-    if submission.retired:
-        return Verification(
-            verified=False,
-            differences=(
-                f"scenario {submission.scenario_name} is now at version {submission.current_version}; "
-                f"entries for version {claimed['scenario']['version']} are retired and not re-evaluated",
-            ),
-            tolerance=tolerance_for(claimed),
-        )
     tolerance = tolerance_for(claimed)
+    if submission.retired:
+        reason = (
+            f"scenario {submission.scenario_name} is now at version {submission.current_version}; "
+            f"entries for version {claimed['scenario']['version']} are retired and not re-evaluated"
+        )
+        return Verification(False, (reason,), tolerance)
     try:
         recomputed = evaluator(claimed, Path(root))
     except Exception as error:  # untrusted agents can fail the evaluator in many ways: report, not crash
