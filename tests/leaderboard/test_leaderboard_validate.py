@@ -7,6 +7,8 @@ import os
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from leaderboard_helpers import REGISTRY, save, write_file
 
 from auvbench.leaderboard.__main__ import main
@@ -132,6 +134,18 @@ def test_symbolic_link_out_of_the_repository_is_refused(repo, make_submission, t
 
 def test_resolve_inside_accepts_a_plain_relative_path(tmp_path):
     assert resolve_inside(tmp_path, "a/b.zip") == (tmp_path / "a" / "b.zip").resolve()
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.text(alphabet="ab./\\:C~", min_size=1, max_size=12))
+def test_resolve_inside_never_leaves_the_root(tmp_path_factory, rel):
+    root = tmp_path_factory.getbasetemp() / "root"
+    try:
+        target = resolve_inside(root, rel)
+    except ValueError:
+        return
+    assert target.is_relative_to(root.resolve())
+    assert target != root.resolve()
 
 
 def test_unregistered_scenario_and_version(repo, make_submission):
