@@ -9,6 +9,7 @@ from typing import Any, ClassVar
 import gymnasium as gym
 import numpy as np
 
+from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.observations import make_observation
 from auvbench.reward import RewardConfig, reward_terms, total_reward
@@ -102,7 +103,7 @@ class AUVEnv(gym.Env):
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.scenario = scenario if isinstance(scenario, Scenario) else get(scenario)
         self.render_mode = render_mode
-        self.model: VehicleModel = get_model(dynamics)
+        self.model: VehicleModel = accelerate(get_model(dynamics))
         self.reward_config = RewardConfig.from_any({**(reward_coefficients or {}), "mode": reward})
         self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
         self.layout = self._layout(0)
@@ -207,6 +208,11 @@ def step_info(world: World, terms: dict[str, float], layout_seed: int) -> dict[s
 
 def _rudder_fraction(action: Any) -> float:
     """The action as a float in [-1, 1]; NaN or inf raise ValueError naming the action."""
+    if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
+        value = float(action[0])  # the common case, without the conversions below (same float)
+        if not math.isfinite(value):
+            raise ValueError(f"action (rudder command) must be finite, got {action!r}")
+        return -1.0 if value < -1.0 else 1.0 if value > 1.0 else value
     values = np.asarray(action, dtype=np.float64).reshape(-1)
     if values.shape != (1,):
         raise ValueError(f"action must hold exactly one rudder command, got shape {np.shape(action)}: {action!r}")

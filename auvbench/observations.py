@@ -41,13 +41,20 @@ def header(world: World) -> list[float]:
 
 def measured_obstacles(world: World, rng: np.random.Generator) -> list[tuple[float, float]]:
     """Centre distance rho (Eq. 2) and bearing alpha (Eq. 3) of every obstacle, with the sensor noise."""
-    vehicle = world.vehicle
+    x, y, psi = world.vehicle[:3]
     perturbations = world.layout.perturbations
     range_std, bearing_std = perturbations.range_noise_std, perturbations.bearing_noise_std
+    # Eq. 1-3 inlined (this is the step's hot path): the same floats as pc.relative_position, relative_distance
+    # and relative_bearing, with cos psi and sin psi computed once for every obstacle.
+    cos_psi, sin_psi = math.cos(psi), math.sin(psi)
+    hypot, atan2 = math.hypot, math.atan2
     measured = []
     for px, py in world.obstacle_positions:
-        x_r, y_r = pc.relative_position(px, py, vehicle.x, vehicle.y, vehicle.psi)
-        rho, alpha = pc.relative_distance(x_r, y_r), pc.relative_bearing(x_r, y_r)
+        dx = px - x
+        dy = py - y
+        x_r = cos_psi * dx + sin_psi * dy
+        y_r = -sin_psi * dx + cos_psi * dy
+        rho, alpha = hypot(x_r, y_r), atan2(y_r, x_r)
         if range_std:
             rho = max(0.0, rho + range_std * float(rng.standard_normal()))
         if bearing_std:
@@ -82,12 +89,15 @@ class EventTriggeredObservation:
         sensor_range = world.layout.sensor_range
         detected = []
         for (rho, alpha), obstacle in zip(measured_obstacles(world, rng), world.layout.obstacles):
-            e_d = pc.detection_flag(rho, obstacle.radius, sensor_range)
-            if e_d:
-                rho_o = pc.triggered_distance(e_d, rho, obstacle.radius, sensor_range)
+            radius = obstacle.radius
+            if rho <= radius + sensor_range:  # pc.detection_flag (Eq. 5) inlined: E_d = 1
+                e_d = 1.0
+                rho_o = pc.triggered_distance(e_d, rho, radius, sensor_range)
                 alpha_o = pc.triggered_bearing(e_d, alpha)
                 detected.append((pc.normalised_distance(rho_o, sensor_range), pc.normalised_bearing(alpha_o)))
-        return _assemble(header(world), sorted(detected), self.slots)
+        if len(detected) > 1:
+            detected.sort()
+        return _assemble(header(world), detected, self.slots)
 
 
 class OracleObservation:
@@ -156,12 +166,12 @@ def _ray_circle_distance(
 
 
 def _assemble(head: list[float], slots: list[tuple[float, float]], count: int) -> np.ndarray:
-    values = list(head)
-    for k in range(count):
-        rho_bar, alpha_bar = slots[k] if k < len(slots) else UNDETECTED_SLOT
-        values.append(_clip(rho_bar))
-        values.append(_clip(alpha_bar))
-    return np.asarray(values, dtype=np.float32)
+    """The header then ``count`` slots (clipped; missing ones undetected) as a float32 observation."""
+    for rho_bar, alpha_bar in slots[:count]:
+        head.append(_clip(rho_bar))
+        head.append(_clip(alpha_bar))
+    head.extend(UNDETECTED_SLOT * (count - len(slots)))
+    return np.array(head, dtype=np.float32)
 
 
 def make_observation(mode: str, *, obstacle_slots: int | None, max_obstacles: int, sonar_rays: int) -> ObservationType:

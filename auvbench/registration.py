@@ -16,6 +16,7 @@ def register_envs() -> None:
         gym.register(
             id=scenario.gym_id,
             entry_point="auvbench.env:AUVEnv",
+            vector_entry_point="auvbench.vector_env:AUVVectorEnv",
             kwargs={"scenario": scenario.name},
             max_episode_steps=scenario.max_episode_steps,
         )

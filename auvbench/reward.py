@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING, Any
 
 from auvbench.perception import (
     desired_heading,
-    detection_flag,
     normalised_bearing,
     normalised_distance,
     relative_bearing,
@@ -135,36 +134,37 @@ def reward_terms(config: RewardConfig, world: World) -> dict[str, float]:
     true geometry; sensor noise only affects what the agent observes.
     """
     layout = world.layout
-    vehicle = world.vehicle
+    x, y, psi = world.vehicle[:3]
     events = world.events
     tx, ty = layout.target
     arena = layout.arena
-    rho_t = math.hypot(tx - vehicle.x, ty - vehicle.y)
+    rho_t = math.hypot(tx - x, ty - y)
     rho_bar_t = normalised_target_distance(rho_t, arena.abs_x_max, arena.abs_y_max, layout.target_radius)
-    r_t = target_reward(config.k_t, rho_bar_t, vehicle.psi, desired_heading(vehicle.x, vehicle.y, tx, ty))
+    r_t = target_reward(config.k_t, rho_bar_t, psi, desired_heading(x, y, tx, ty))
     r_o = 0.0
     sensor_range = layout.sensor_range
     nearest = None
     for index, (rho, obstacle) in enumerate(zip(events.distances, layout.obstacles)):
-        if detection_flag(rho, obstacle.radius, sensor_range):
-            surface = rho - obstacle.radius
+        radius = obstacle.radius
+        if rho <= radius + sensor_range:  # detection_flag (Eq. 5) inlined: this loop is the step's hot path
+            surface = rho - radius
             if nearest is None or surface < nearest[0]:
                 nearest = (surface, index)
     if nearest is not None:
         surface, index = nearest
         px, py = world.obstacle_positions[index]
-        alpha = relative_bearing(*relative_position(px, py, vehicle.x, vehicle.y, vehicle.psi))
+        alpha = relative_bearing(*relative_position(px, py, x, y, psi))
         k_o = obstacle_gain(config.k_o1, config.effective_k_o2, 1.0 if events.unsafe[index] else 0.0)
         r_o = obstacle_reward(k_o, normalised_distance(surface, sensor_range), normalised_bearing(alpha))
-    terms = {"target": r_t, "obstacle": r_o}
-    terms.update(
-        event_reward(
+    return {
+        "target": r_t,
+        "obstacle": r_o,
+        **event_reward(
             config,
             entered_unsafe=events.entered_unsafe,
-            inside_unsafe=any(events.unsafe),
+            inside_unsafe=True in events.unsafe,
             collision=events.collision,
             out_of_bounds=events.out_of_bounds,
             success=events.success and not events.collision,
-        )
-    )
-    return terms
+        ),
+    }

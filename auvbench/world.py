@@ -9,6 +9,7 @@ multi-agent view hands to its scripted obstacle agents.
 from __future__ import annotations
 
 import math
+import operator
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -75,6 +76,7 @@ class World:
         self.current_velocity = layout.perturbations.current.velocity()
         self.collision_radii = [layout.collision_radius(o) for o in layout.obstacles]
         self.unsafe_radii = [layout.unsafe_radius(o) for o in layout.obstacles]
+        self._all_static = all(o.motion is None for o in layout.obstacles)
         x, y, psi = layout.start
         self.vehicle: VehicleState = model.initial_state(x, y, psi, current_xy=self.current_velocity)
         self.obstacle_positions: list[tuple[float, float]] = [o.position for o in layout.obstacles]
@@ -115,7 +117,9 @@ class World:
         (the scenario's scripted ones when ``None``). The three parts are public for the multi-agent view, which
         moves every vehicle before any world places the others as obstacles."""
         self.advance_vehicle(rudder_command)
-        self.move_obstacles(self.scripted_velocities() if obstacle_velocities is None else obstacle_velocities)
+        if obstacle_velocities is not None or not self._all_static:
+            # Static obstacles keep their positions and zero velocities: skipping the update saves time, not floats.
+            self.move_obstacles(self.scripted_velocities() if obstacle_velocities is None else obstacle_velocities)
         return self.update_events()
 
     def advance_vehicle(self, rudder_command: float) -> None:
@@ -156,11 +160,11 @@ class World:
         target = self.layout.target
         return StepEvents(
             distances=distances,
-            collision=any(d <= r for d, r in zip(distances, self.collision_radii)),
+            collision=any(map(operator.le, distances, self.collision_radii)),
             out_of_bounds=not self.layout.arena.contains(x, y),
             success=math.hypot(target[0] - x, target[1] - y) <= self.layout.target_radius,
             unsafe=unsafe,
-            entered_unsafe=any(now and not before for now, before in zip(unsafe, previous_unsafe)),
+            entered_unsafe=any(map(operator.gt, unsafe, previous_unsafe)),  # now and not before
         )
 
     @property

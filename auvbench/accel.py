@@ -1,0 +1,186 @@
+"""Optional numba acceleration of the dynamics hot path (extra ``auvbench[fast]``; SPEC §2's RK4 kernels).
+
+The scalar kernels of :mod:`auvbench.dynamics` are plain ``math`` over floats and tuples, so ``numba.njit``
+compiles them unchanged. This module compiles copies of them (the originals stay pure Python), plus a loop
+that steps a whole batch, and hands them to the single env (:func:`accelerate`) and to the batched env
+(:func:`batch_stepper`). Nothing here runs at ``import auvbench``: numba is imported on the first call.
+
+* Same numbers: the compiled kernels use the same libm calls in the same order, so they return exactly the
+  pure-Python floats. :func:`_compiled` checks that on reference inputs before a compiled kernel is used
+  (which also catches a stale on-disk cache after an edit in another file) and falls back to pure Python if not.
+* Cached: compiled code is stored by numba next to the dynamics sources (or in its user cache directory), so
+  later processes load it in about 0.4 s instead of compiling.
+* Switch it off with the environment variable ``AUVBENCH_NUMBA=0`` (pure Python everywhere).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import types
+import warnings
+from collections.abc import Callable
+from functools import cache
+from typing import Any
+
+import numpy as np
+
+from auvbench.dynamics import VehicleModel, nomoto, remus100
+from auvbench.dynamics import state as state_module
+
+ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
+
+# The hot-path functions of each model module, callees first.
+_HOT_PATHS: dict[str, tuple[types.ModuleType, tuple[str, ...]]] = {
+    remus100.NAME: (remus100, ("crossflow_integrals", "derivatives", "step_kernel")),
+    nomoto.NAME: (nomoto, ("step_kernel",)),
+}
+
+BatchStepper = Callable[[np.ndarray, np.ndarray, np.ndarray, float, int], np.ndarray]
+
+
+def numba_available() -> bool:
+    """Whether numba can be used: importable and not switched off by ``AUVBENCH_NUMBA=0``."""
+    if os.environ.get(ENV_SWITCH, "1").strip() == "0":
+        return False
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _step_all(
+    states: np.ndarray,
+    commands: np.ndarray,
+    current: np.ndarray,
+    dt: float,
+    substeps: int,
+    delta_max: float,
+    t_delta: float,
+    c: tuple,
+    out: np.ndarray,
+) -> None:
+    """``step_kernel`` on every row of ``states`` (N, 7) with commands (N,) and currents (N, 2), into ``out``."""
+    for i in range(states.shape[0]):
+        x, y, psi, u, v, r, delta = step_kernel(  # noqa: F821 - bound to the model's compiled kernel by _compiled
+            states[i, 0],
+            states[i, 1],
+            states[i, 2],
+            states[i, 3],
+            states[i, 4],
+            states[i, 5],
+            states[i, 6],
+            commands[i],
+            current[i, 0],
+            current[i, 1],
+            dt,
+            substeps,
+            delta_max,
+            t_delta,
+            c,
+        )
+        out[i, 0] = x
+        out[i, 1] = y
+        out[i, 2] = psi
+        out[i, 3] = u
+        out[i, 4] = v
+        out[i, 5] = r
+        out[i, 6] = delta
+
+
+def _clone(function: Any, module_globals: dict[str, Any], qualname: str) -> types.FunctionType:
+    """A copy of ``function`` that resolves its globals in ``module_globals`` (where callees are compiled)."""
+    clone = types.FunctionType(function.__code__, module_globals, function.__name__, function.__defaults__)
+    clone.__qualname__ = qualname  # numba's cache files are named by qualname: one per model
+    return clone
+
+
+def _reference_cases(model: VehicleModel) -> list[tuple]:
+    """Inputs that visit both cross-flow branches, saturation, a current and heading wrap-around."""
+    p = model.params
+    c = tuple(model._coefficients)
+    cases = []
+    for state, command, current in (
+        ((0.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0), 0.1, (0.0, 0.0)),
+        ((1.0, -2.0, 3.1, 1.4, -0.1, 0.05, 0.1), 1.0, (0.2, -0.1)),
+        ((5.0, 7.0, -3.0, 0.9, 0.4, -0.3, -0.3), -0.2, (-0.3, 0.25)),
+        ((-3.0, 2.0, 0.7, 1.2, 0.001, 0.2, 0.2), -1.0, (0.0, 0.3)),
+    ):
+        cases.append((*state, command, *current, 0.5, 5, p.delta_max, p.t_delta, c))
+    return cases
+
+
+@cache
+def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None]] | None:
+    """The compiled (step_kernel, _step_all) of a model module, or None if numba is off or disagrees."""
+    if not numba_available():
+        return None
+    import numba
+
+    from auvbench.dynamics import get_model
+
+    module, names = _HOT_PATHS[model_name]
+    state_globals = dict(vars(state_module))
+    wrap = numba.njit(cache=True)(_clone(state_module.wrap_angle, state_globals, "wrap_angle"))
+    module_globals = dict(vars(module), wrap_angle=wrap)
+    for name in names:
+        module_globals[name] = numba.njit(cache=True)(_clone(getattr(module, name), module_globals, name))
+    kernel = module_globals["step_kernel"]
+    loop_globals = dict(globals(), step_kernel=kernel)
+    step_all = numba.njit(cache=True)(_clone(_step_all, loop_globals, f"_step_all_{model_name}"))
+    model = get_model(model_name)
+    cases = _reference_cases(model)
+    states = np.array([case[:7] for case in cases])
+    commands = np.array([case[7] for case in cases])
+    currents = np.array([case[8:10] for case in cases])
+    out = np.empty_like(states)
+    step_all(states, commands, currents, 0.5, 5, model.params.delta_max, model.params.t_delta, cases[0][-1], out)
+    expected = [module.step_kernel(*case) for case in cases]
+    if [kernel(*case) for case in cases] != expected or out.tolist() != [list(e) for e in expected]:
+        warnings.warn(
+            f"numba-compiled {model_name} dynamics differ from pure Python on reference inputs "
+            f"(stale cache or a compiler difference); using pure Python. Clear __pycache__/*.nbi to retry.",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+        return None
+    return kernel, step_all
+
+
+def accelerate(model: VehicleModel) -> VehicleModel:
+    """``model`` with its scalar step kernel compiled by numba (the same numbers), or ``model`` itself."""
+    compiled = _compiled(model.name)
+    if compiled is None:
+        return model
+    # A plain tuple: numba unboxes it several times faster than the NamedTuple of coefficients.
+    return dataclasses.replace(model, _kernel=compiled[0], _coefficients=tuple(model._coefficients))
+
+
+def batch_stepper(model: VehicleModel) -> BatchStepper:
+    """``step(states (N, 7), commands (N,) rad, currents (N, 2), dt, substeps) -> (N, 7)``.
+
+    With numba: the compiled scalar kernel in a loop, giving exactly the single env's numbers. Without:
+    the model's numpy ``step_batch`` (equal to the scalar kernel to about 1e-15 per step).
+    """
+    compiled = _compiled(model.name)
+    params = model.params
+    if compiled is None:
+
+        def numpy_step(states: np.ndarray, commands: np.ndarray, currents: np.ndarray, dt: float, substeps: int):
+            return model.step_batch(states, commands, currents, dt, substeps)
+
+        return numpy_step
+    step_all = compiled[1]
+    coefficients = tuple(model._coefficients)
+    delta_max, t_delta = params.delta_max, params.t_delta
+
+    def numba_step(states: np.ndarray, commands: np.ndarray, currents: np.ndarray, dt: float, substeps: int):
+        out = np.empty_like(states)
+        step_all(states, commands, currents, float(dt), int(substeps), delta_max, t_delta, coefficients, out)
+        return out
+
+    return numba_step
+
+
+__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "numba_available"]
