@@ -111,7 +111,6 @@ class AUVParallelEnv(ParallelEnv):
         self._auv_names = [f"auv_{i}" for i in range(n_auvs)]
         bounds = _obstacle_speed_bounds(self.scenario, layout) if self.obstacle_agents else []
         self._obstacle_names = [f"obstacle_{k}" for k in range(len(bounds))]
-        self._speed_bounds = dict(zip(self._obstacle_names, bounds))
         self.possible_agents = self._auv_names + self._obstacle_names
         self._observation_spaces: dict[str, gym.spaces.Space] = {
             name: copy.deepcopy(self._single.observation_space) for name in self._auv_names
@@ -119,7 +118,7 @@ class AUVParallelEnv(ParallelEnv):
         self._action_spaces: dict[str, gym.spaces.Space] = {
             name: copy.deepcopy(self._single.action_space) for name in self._auv_names
         }
-        for name, bound in self._speed_bounds.items():
+        for name, bound in zip(self._obstacle_names, bounds):
             reach = bound * layout.dt * layout.max_episode_steps
             self._observation_spaces[name] = obstacles.observation_space(bound, layout.arena, reach, n_auvs)
             self._action_spaces[name] = obstacles.action_space(bound)
