@@ -16,6 +16,7 @@ from auvbench.leaderboard.build import (
     README,
     BuildError,
     build_leaderboard,
+    current_umask,
     plan,
     stale_outputs,
     task_name,
@@ -227,6 +228,7 @@ def test_write_atomic_replaces_whole_files_only(tmp_path, monkeypatch):
     target = tmp_path / "leaderboard.json"
     write_atomic(target, "old\n")
     assert target.read_text() == "old\n"
+    assert target.stat().st_mode & 0o777 == 0o666 & ~current_umask()  # as open() would, not mkstemp's 0o600
 
     def failing_replace(source, destination):
         raise OSError("disk full")
