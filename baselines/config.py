@@ -20,6 +20,8 @@ from baselines.algorithms import get_algorithm
 CONFIG_DIR = Path(__file__).parent / "configs"
 ZOO_KEYS = {"policy", "n_timesteps"}
 """Keys of an rl-zoo3 block that are not constructor arguments of the algorithm."""
+RESERVED_KEYS = {"seed", "device", "verbose"}
+"""Constructor arguments that every run sets itself (from --seed; CPU; quiet)."""
 
 
 def load_hyperparameters(algo: str, scenario: str, config_dir: Path = CONFIG_DIR) -> dict[str, Any]:
@@ -39,6 +41,8 @@ def load_hyperparameters(algo: str, scenario: str, config_dir: Path = CONFIG_DIR
         raise ValueError(f"{path}: block {scenario!r} must be a mapping, got {type(block).__name__}")
     accepted = constructor_arguments(cls) | ZOO_KEYS
     for key, value in block.items():
+        if key in RESERVED_KEYS:
+            raise ValueError(f"{path}: block {scenario!r}: {key!r} is set by baselines.train, not by a config")
         if key not in accepted:
             raise ValueError(f"{path}: block {scenario!r}: unknown hyperparameter {key!r} for {cls.__name__}")
         if isinstance(value, str) and _is_number(value):

@@ -64,3 +64,9 @@ def test_a_file_without_default_block_is_refused(tmp_path):
 def test_an_unknown_method_is_named():
     with pytest.raises(ValueError, match=r"algo must be one of .* got 'et-td3'"):
         load_hyperparameters("et-td3", "Pendulum-v1")
+
+
+def test_the_seed_belongs_to_the_command_line_not_the_config(tmp_path):
+    (tmp_path / "et-sac.yml").write_text("default:\n  policy: MlpPolicy\n  n_timesteps: 10\n  seed: 3\n")
+    with pytest.raises(ValueError, match=r"'seed' is set by baselines\.train"):
+        load_hyperparameters("et-sac", "Pendulum-v1", tmp_path)
