@@ -34,9 +34,7 @@ steps are control steps; every float is rounded to ``FLOAT_DECIMALS`` decimals.
 from __future__ import annotations
 
 import json
-import os
 import subprocess
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,6 +45,7 @@ import numpy as np
 from auvbench import __version__, metrics
 from auvbench.evaluate.loading import sha256_file
 from auvbench.evaluate.rollout import AgentEvaluation
+from auvbench.files import write_atomic
 from auvbench.metrics import EpisodeRecord
 
 SCHEMA_VERSION = 1
@@ -247,17 +246,7 @@ def dumps_result(result: dict[str, Any]) -> str:
 
 def write_result(result: dict[str, Any], path: str | Path) -> None:
     """Write the result JSON atomically (a temp file in the same folder, then ``os.replace``)."""
-    path = Path(path)
-    text = dumps_result(result)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w") as out:
-            out.write(text)
-        os.replace(temp, path)
-    except BaseException:
-        Path(temp).unlink(missing_ok=True)
-        raise
+    write_atomic(path, dumps_result(result))
 
 
 def load_schema() -> dict[str, Any]:

@@ -22,13 +22,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from auvbench.files import write_atomic
 from auvbench.leaderboard.page import render_page
 from auvbench.leaderboard.schema import LEADERBOARD_SCHEMA_VERSION, load_schema, schema_problems
 from auvbench.leaderboard.table import render_tables
@@ -229,30 +228,6 @@ def render_outputs(root: Path, leaderboard: Mapping[str, Any]) -> dict[str, str]
         README: replace_table(readme, render_tables(leaderboard["entries"])),
         PAGE: render_page(leaderboard),
     }
-
-
-def current_umask() -> int:
-    """The process's file-creation mask (read by setting it and setting it back)."""
-    mask = os.umask(0o022)
-    os.umask(mask)
-    return mask
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file in the same folder and :func:`os.replace`.
-
-    The file gets the permissions a plain ``open`` would give it (``mkstemp`` makes it owner-only).
-    """
-    path.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(handle, "w", encoding="utf-8", newline="\n") as stream:
-            stream.write(text)
-        os.chmod(temporary, 0o666 & ~current_umask())
-        os.replace(temporary, path)
-    except BaseException:
-        os.unlink(temporary)
-        raise
 
 
 def write_outputs(root: Path, outputs: Mapping[str, str]) -> None:

@@ -9,6 +9,7 @@ import os
 import pytest
 from leaderboard_helpers import RANKING_CASE, REGISTRY, make_ranking_case
 
+from auvbench.files import current_umask, write_atomic
 from auvbench.leaderboard.__main__ import main
 from auvbench.leaderboard.build import (
     LEADERBOARD_JSON,
@@ -16,11 +17,9 @@ from auvbench.leaderboard.build import (
     README,
     BuildError,
     build_leaderboard,
-    current_umask,
     plan,
     stale_outputs,
     task_name,
-    write_atomic,
     write_outputs,
 )
 from auvbench.leaderboard.validate import Registered
