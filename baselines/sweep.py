@@ -125,7 +125,13 @@ def run_ray(
         raise SystemExit('--backend ray needs Ray: pip install "auvbench[ray]"') from None
     started_here = not ray.is_initialized()
     if started_here:
-        ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        try:
+            ray.init(address=address, include_dashboard=False, log_to_driver=False)
+        except ConnectionError as error:
+            raise SystemExit(
+                f"--address {address}: no Ray cluster to join ({error}); start one with "
+                "`ray start --head` or leave --address out to start a local one"
+            ) from None
     try:
         task = ray.remote(num_cpus=1)(_run_guarded)
         pending: dict[Any, RunSpec] = {task.remote(spec): spec for spec in specs}
