@@ -148,6 +148,22 @@ def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None
     return kernel, step_all
 
 
+@cache
+def compiled_post_step() -> Callable[..., None] | None:
+    """:func:`auvbench.vector_kernels.post_step` compiled by numba, or None without numba."""
+    if not numba_available():
+        return None
+    import numba
+
+    from auvbench import vector_kernels
+
+    module_globals = dict(vars(vector_kernels))
+    for name in ("wrap", "clip", "post_step"):
+        function = getattr(vector_kernels, name)
+        module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
+    return module_globals["post_step"]
+
+
 def accelerate(model: VehicleModel) -> VehicleModel:
     """``model`` with its scalar step kernel compiled by numba (the same numbers), or ``model`` itself."""
     compiled = _compiled(model.name)
@@ -183,4 +199,4 @@ def batch_stepper(model: VehicleModel) -> BatchStepper:
     return numba_step
 
 
-__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "numba_available"]
+__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "compiled_post_step", "numba_available"]

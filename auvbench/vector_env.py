@@ -33,7 +33,7 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from auvbench.accel import batch_stepper
+from auvbench.accel import batch_stepper, compiled_post_step
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation
@@ -43,7 +43,6 @@ from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
 _PI = math.pi
 _TWO_PI = 2.0 * math.pi
 _FAR = 1.0e6  # m: where padded obstacle slots sit (they are masked out everywhere as well)
-_NEVER = np.iinfo(np.int64).max  # rudder failure step of a layout without failure
 
 # Per-layout constants and initial state, one row per sub-env (shapes without the batch axis).
 _STATIC_FIELDS = (
@@ -115,10 +114,20 @@ class AUVVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         n, k = num_envs, self.slots
         self.layout_seed = np.zeros(n, dtype=np.int64)
-        self._static = {name: np.zeros((n, *np.shape(value))) for name, value in self._row(first).items()}
-        for name in ("mask", "moving", "failure_stuck"):
-            self._static[name] = self._static[name].astype(bool)
-        self._static["failure_step"] = self._static["failure_step"].astype(np.int64)
+        # Every per-layout constant lives in one float table and one bool table (a reset is one row copy each);
+        # self._static holds named views of their columns.
+        row = self._row(first)
+        self._float_fields = [name for name in _STATIC_FIELDS if row[name].dtype != bool]
+        self._bool_fields = [name for name in _STATIC_FIELDS if row[name].dtype == bool]
+        self._float_table = np.zeros((n, sum(row[name].size for name in self._float_fields)))
+        self._bool_table = np.zeros((n, sum(row[name].size for name in self._bool_fields)), dtype=bool)
+        self._static: dict[str, np.ndarray] = {}
+        for table, names in ((self._float_table, self._float_fields), (self._bool_table, self._bool_fields)):
+            offset = 0
+            for name in names:
+                size = row[name].size
+                self._static[name] = table[:, offset : offset + size].reshape(n, *row[name].shape)
+                offset += size
         self.vehicle = np.zeros((n, 7))
         self.obstacle_positions = np.full((n, k, 2), _FAR)
         self.obstacle_velocities = np.zeros((n, k, 2))
@@ -134,6 +143,21 @@ class AUVVectorEnv(VectorEnv):
         self._pending = np.zeros((n, self.action_delay))
         self._stuck = np.full(n, np.nan)
         self._needs_reset = np.zeros(n, dtype=bool)
+        kind = self.observation_type
+        self._post_step = None if isinstance(kind, SonarObservation) else compiled_post_step()
+        self._noise_table = np.zeros((n, k, 2))
+        config = self.reward_config
+        self._coefficients = np.asarray(
+            [
+                config.k_t,
+                config.k_o1,
+                config.effective_k_o2,
+                config.unsafe_penalty,
+                config.collision_penalty,
+                config.out_of_bounds_penalty,
+                config.success_bonus,
+            ]
+        )
         self._sonar_angles = (
             np.asarray(self.observation_type._angles) if isinstance(self.observation_type, SonarObservation) else None
         )
@@ -168,12 +192,12 @@ class AUVVectorEnv(VectorEnv):
             for m, length in zip(motions, lengths)
         ]
         return {
-            "mask": padded([1.0] * len(obstacles), 0.0),
+            "mask": np.arange(k) < len(obstacles),
             "radius": padded([o.radius for o in obstacles], 1.0),
             "collision_radius": padded([layout.collision_radius(o) for o in obstacles], -1.0),
             "unsafe_radius": padded([layout.unsafe_radius(o) for o in obstacles], -1.0),
             "detection_radius": padded([o.radius + layout.sensor_range for o in obstacles], -1.0),
-            "moving": padded([float(m is not None) for m in motions], 0.0),
+            "moving": np.asarray([m is not None for m in motions] + [False] * pad),
             "end_a": padded([m.end_a if m is not None else (0.0, 0.0) for m in motions], (0.0, 0.0)),
             "unit": padded(units, (0.0, 0.0)),
             "length": padded(lengths, 1.0),
@@ -188,7 +212,7 @@ class AUVVectorEnv(VectorEnv):
             "current": np.asarray(current),
             "range_std": np.asarray(layout.perturbations.range_noise_std),
             "bearing_std": np.asarray(layout.perturbations.bearing_noise_std),
-            "failure_step": np.asarray(_NEVER if failure is None else failure.step),
+            "failure_step": np.asarray(np.inf if failure is None else float(failure.step)),
             "failure_stuck": np.asarray(failure is not None and failure.kind == "stuck"),
             "failure_factor": np.asarray(1.0 if failure is None else failure.factor),
             "vehicle": np.asarray(self.model.initial_state(x, y, psi, current_xy=current)),
@@ -197,10 +221,13 @@ class AUVVectorEnv(VectorEnv):
         }
 
     def _layout_row(self, layout_seed: int) -> dict[str, np.ndarray]:
+        """The row of a layout seed with its packed ``_float`` and ``_bool`` table rows (cached)."""
         key = layout_seed if self.scenario.randomised else 0
         row = self._rows.get(key)
         if row is None:
             row = self._rows[key] = self._row(self.template._layout(key))
+            row["_float"] = np.concatenate([row[name].ravel() for name in self._float_fields])
+            row["_bool"] = np.concatenate([row[name].ravel() for name in self._bool_fields])
         return row
 
     def layout(self, index: int) -> ScenarioSpec:
@@ -250,11 +277,10 @@ class AUVVectorEnv(VectorEnv):
                 else:
                     self.layout_seed[i] = int(self._rngs[i].integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
         rows = [self._layout_row(int(self.layout_seed[i])) for i in indices]
-        for name in _STATIC_FIELDS:
-            self._static[name][indices] = np.stack([row[name] for row in rows])
-        self.vehicle[indices] = np.stack([row["vehicle"] for row in rows])
-        self.obstacle_positions[indices] = np.stack([row["positions"] for row in rows])
-        self.obstacle_velocities[indices] = np.stack([row["velocities"] for row in rows])
+        for name, table in (("_float", self._float_table), ("_bool", self._bool_table), ("vehicle", self.vehicle)):
+            table[indices] = rows[0][name] if len(rows) == 1 else np.stack([row[name] for row in rows])
+        for name, array in (("positions", self.obstacle_positions), ("velocities", self.obstacle_velocities)):
+            array[indices] = rows[0][name] if len(rows) == 1 else np.stack([row[name] for row in rows])
         self.steps[indices] = 0
         self._pending[indices] = 0.0
         self._stuck[indices] = np.nan
@@ -278,11 +304,14 @@ class AUVVectorEnv(VectorEnv):
         self._advance_vehicle(self._applied_commands(commands))
         self._move_obstacles()
         self.steps += 1
-        entered = self._events(slice(None))
-        self.min_distances = np.minimum(self.min_distances, self.obstacle_distances)
-        terms = self._reward_terms(entered)
-        rewards = terms["target"] + terms["obstacle"] + terms["unsafe"] + terms["collision"]
-        rewards = rewards + terms["out_of_bounds"] + terms["success"]
+        if self._post_step is not None:
+            terms, rewards, self._observations = self._fused_post_step(active)
+        else:
+            entered = self._events(slice(None))
+            self.min_distances = np.minimum(self.min_distances, self.obstacle_distances)
+            terms = self._reward_terms(entered)
+            rewards = terms["target"] + terms["obstacle"] + terms["unsafe"] + terms["collision"]
+            rewards = rewards + terms["out_of_bounds"] + terms["success"]
         terminated = self.collision | self.success | self.out_of_bounds
         truncated = self.steps >= self.max_episode_steps
         ended = terminated | truncated
@@ -295,11 +324,67 @@ class AUVVectorEnv(VectorEnv):
             ended[indices] = False
             for value in terms.values():
                 value[indices] = 0.0
-        self._observations = self._observe(np.arange(self.num_envs))
+        if self._post_step is None:
+            self._observations = self._observe(slice(None))
+        elif resetting is not None and resetting.any():
+            self._observations[indices] = self._observe(indices)
         info = self._info(ended, terms)
         if resetting is not None:
             self._needs_reset = ended
         return self._observations.copy(), rewards, terminated, truncated, info
+
+    def _fused_post_step(self, active: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
+        """Events, reward and observation in one compiled loop (:mod:`auvbench.vector_kernels`)."""
+        s = self._static
+        n = self.num_envs
+        range_noisy = s["range_std"] > 0.0
+        bearing_noisy = s["bearing_std"] > 0.0
+        noise = self._noise_table
+        for j in np.flatnonzero((range_noisy | bearing_noisy) & active):
+            count = int(s["mask"][j].sum())
+            z = self._noise(int(j), count, with_bearing=True)
+            if range_noisy[j]:
+                noise[j, :count, 0] = s["range_std"][j] * z[:, 0]
+            if bearing_noisy[j]:
+                noise[j, :count, 1] = s["bearing_std"][j] * z[:, -1]
+        flags = np.empty((n, 3), dtype=bool)
+        terms = np.empty((6, n))
+        rewards = np.empty(n)
+        observations = np.empty((n, *self.single_observation_space.shape), dtype=np.float32)
+        oracle = isinstance(self.observation_type, OracleObservation)
+        self._post_step(
+            self.vehicle,
+            self.obstacle_positions,
+            s["mask"],
+            s["radius"],
+            s["collision_radius"],
+            s["unsafe_radius"],
+            s["target"],
+            s["target_radius"],
+            s["arena"],
+            s["target_scale"],
+            s["spans"],
+            s["diagonal"] if oracle else s["sensor_range"],
+            s["sensor_range"],
+            noise,
+            range_noisy & active,
+            bearing_noisy & active,
+            self._coefficients,
+            self.reward_config.unsafe_penalty_mode == "once",
+            oracle,
+            self.in_unsafe_zone,
+            self.min_distances,
+            self.obstacle_distances,
+            self.detected,
+            flags,
+            terms,
+            rewards,
+            observations,
+            np.empty((self.slots, 2)),
+        )
+        self.collision, self.out_of_bounds, self.success = flags[:, 0], flags[:, 1], flags[:, 2]
+        names = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success")
+        return dict(zip(names, terms)), rewards, observations
 
     def _applied_commands(self, commands: np.ndarray) -> np.ndarray:
         """``World.applied_rudder_command`` over the batch: the action delay, then the rudder failure."""
@@ -398,13 +483,18 @@ class AUVVectorEnv(VectorEnv):
 
     # Observation -------------------------------------------------------------------------------------------
 
+    @staticmethod
+    def _index(rows: np.ndarray | slice, local: int) -> int:
+        """The sub-env index of position ``local`` in ``rows``."""
+        return int(local) if isinstance(rows, slice) else int(rows[local])
+
     def _noise(self, row: int, count: int, with_bearing: bool) -> np.ndarray | None:
         """Standard normals of sub-env ``row`` in the single env's order: per item (range, then bearing)."""
         s = self._static
         columns = int(s["range_std"][row] > 0.0) + int(with_bearing and s["bearing_std"][row] > 0.0)
         return self._rngs[row].standard_normal((count, columns)) if columns else None
 
-    def _measured(self, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def _measured(self, rows: np.ndarray | slice) -> tuple[np.ndarray, np.ndarray]:
         """Centre distance (Eq. 2) and bearing (Eq. 3) of every obstacle, with the sensor noise."""
         s = self._static
         vehicle = self.vehicle[rows]
@@ -418,7 +508,7 @@ class AUVVectorEnv(VectorEnv):
         rho, alpha = np.hypot(x_r, y_r), np.arctan2(y_r, x_r)
         noisy = (s["range_std"][rows] > 0.0) | (s["bearing_std"][rows] > 0.0)
         for local in np.flatnonzero(noisy):
-            j = rows[local]
+            j = self._index(rows, local)
             n = int(s["mask"][j].sum())
             z = self._noise(j, n, with_bearing=True)
             range_std, bearing_std = s["range_std"][j], s["bearing_std"][j]
@@ -428,21 +518,26 @@ class AUVVectorEnv(VectorEnv):
                 alpha[local, :n] = _wrap(alpha[local, :n] + bearing_std * z[:, -1])
         return rho, alpha
 
-    def _header(self, rows: np.ndarray) -> np.ndarray:
+    def _header(self, rows: np.ndarray | slice, out: np.ndarray) -> None:
+        """``observations.header`` (Eq. 4) into ``out[:, :4]``."""
         s = self._static
         vehicle = self.vehicle[rows]
-        x, y, psi = vehicle[:, 0], vehicle[:, 1], vehicle[:, 2]
+        x, y = vehicle[:, 0], vehicle[:, 1]
         target, spans = s["target"][rows], s["spans"][rows]
-        desired = np.arctan2(target[:, 1] - y, target[:, 0] - x)
-        dx_bar = _clip((target[:, 0] - x) / spans[:, 0])
-        dy_bar = _clip((target[:, 1] - y) / spans[:, 1])
-        return np.stack([psi / _PI, desired / _PI, dx_bar, dy_bar], axis=1)
+        out[:, 0] = vehicle[:, 2] / _PI
+        out[:, 1] = np.arctan2(target[:, 1] - y, target[:, 0] - x) / _PI
+        out[:, 2] = _clip((target[:, 0] - x) / spans[:, 0])
+        out[:, 3] = _clip((target[:, 1] - y) / spans[:, 1])
 
-    def _observe(self, rows: np.ndarray) -> np.ndarray:
-        """The observations of the sub-envs ``rows`` (float32, one row each), as the single env's type."""
+    def _observe(self, rows: np.ndarray | slice) -> np.ndarray:
+        """The float32 observations of the sub-envs ``rows`` (an index array or ``slice(None)``, all)."""
+        n = self.num_envs if isinstance(rows, slice) else len(rows)
+        out = np.empty((n, *self.single_observation_space.shape), dtype=np.float32)
+        self._header(rows, out)
         kind = self.observation_type
         if isinstance(kind, SonarObservation):
-            return self._sonar(rows).astype(np.float32)
+            out[:, 4:] = self._sonar(rows)
+            return out
         s = self._static
         rho, alpha = self._measured(rows)
         mask = s["mask"][rows]
@@ -458,17 +553,20 @@ class AUVVectorEnv(VectorEnv):
             raise TypeError(f"no batched version of observation type {type(kind).__name__}")
         alpha_bar = alpha / _PI
         key = np.where(visible, rho_bar, np.inf)
-        order = np.lexsort((np.where(visible, alpha_bar, np.inf), key), axis=-1)[:, : kind.slots]
-        picked_rho = np.take_along_axis(rho_bar, order, axis=1)
-        picked_alpha = np.take_along_axis(alpha_bar, order, axis=1)
-        picked_visible = np.take_along_axis(visible, order, axis=1)
-        slots = np.ones((len(rows), kind.slots, 2))
+        order = key.argmin(axis=1)[:, None]
+        if kind.slots > 1 or ((key == np.take_along_axis(key, order, axis=1)) & visible).sum(axis=1).max() > 1:
+            # The single env sorts (rho_bar, alpha_bar) pairs: exact distance ties are broken by bearing.
+            order = np.lexsort((np.where(visible, alpha_bar, np.inf), key), axis=-1)[:, : kind.slots]
         width = order.shape[1]
-        slots[:, :width, 0] = np.where(picked_visible, _clip(picked_rho), 1.0)
-        slots[:, :width, 1] = np.where(picked_visible, _clip(picked_alpha), 1.0)
-        return np.concatenate([self._header(rows), slots.reshape(len(rows), -1)], axis=1).astype(np.float32)
+        picked_visible = np.take_along_axis(visible, order, axis=1)
+        picked_rho = _clip(np.take_along_axis(rho_bar, order, axis=1))
+        picked_alpha = _clip(np.take_along_axis(alpha_bar, order, axis=1))
+        out[:, 4 : 4 + 2 * width : 2] = np.where(picked_visible, picked_rho, 1.0)
+        out[:, 5 : 5 + 2 * width : 2] = np.where(picked_visible, picked_alpha, 1.0)
+        out[:, 4 + 2 * width :] = 1.0  # slots beyond the obstacle count: undetected
+        return out
 
-    def _sonar(self, rows: np.ndarray) -> np.ndarray:
+    def _sonar(self, rows: np.ndarray | slice) -> np.ndarray:
         """``SonarObservation.observe`` over the batch: rays x obstacles, nearest surface hit per ray."""
         s = self._static
         vehicle = self.vehicle[rows]
@@ -487,10 +585,10 @@ class AUVVectorEnv(VectorEnv):
         sensor_range = s["sensor_range"][rows, None]
         hit = np.minimum(sensor_range, np.where(hits_circle, candidate, np.inf).min(axis=2))
         for local in np.flatnonzero(s["range_std"][rows] > 0.0):
-            j = rows[local]
+            j = self._index(rows, local)
             z = self._noise(j, len(self._sonar_angles), with_bearing=False)
             hit[local] = np.minimum(s["sensor_range"][j], np.maximum(0.0, hit[local] + s["range_std"][j] * z[:, 0]))
-        return np.concatenate([self._header(rows), hit / sensor_range], axis=1)
+        return hit / sensor_range
 
     # Info --------------------------------------------------------------------------------------------------
 

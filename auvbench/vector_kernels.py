@@ -1,0 +1,165 @@
+"""The batched env's events, reward and observation as one loop over the sub-envs, for numba (issue 8).
+
+:func:`post_step` is plain Python over arrays and ``math`` so that ``numba.njit`` compiles it (through
+:func:`auvbench.accel.compiled_function`); it does per sub-env what ``World._events``, ``reward.reward_terms``
+and the ``et``/``oracle`` observations do (SPEC §3-§4, Eq. 1-16), with the same scalar arithmetic. The
+numpy methods of :class:`~auvbench.vector_env.AUVVectorEnv` are the reference and the fallback without numba;
+``tests/test_vector_env.py`` checks both against the single env.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+_PI = math.pi
+_TWO_PI = 2.0 * math.pi
+
+
+def wrap(angle: float) -> float:
+    """:func:`auvbench.perception.wrap_angle`."""
+    return (angle + _PI) % _TWO_PI - _PI
+
+
+def clip(value: float) -> float:
+    return -1.0 if value < -1.0 else 1.0 if value > 1.0 else value
+
+
+def post_step(
+    vehicle: np.ndarray,  # (N, 7) state after the step
+    positions: np.ndarray,  # (N, K, 2) obstacle centres, m
+    mask: np.ndarray,  # (N, K) real obstacle slots
+    radius: np.ndarray,  # (N, K) phi_o, m
+    collision_radius: np.ndarray,  # (N, K) m
+    unsafe_radius: np.ndarray,  # (N, K) m
+    target: np.ndarray,  # (N, 2) m
+    target_radius: np.ndarray,  # (N,) m
+    arena: np.ndarray,  # (N, 4) x_min, x_max, y_min, y_max
+    target_scale: np.ndarray,  # (N,) Eq. 10's denominator, m
+    spans: np.ndarray,  # (N, 2) arena extents, m
+    scale: np.ndarray,  # (N,) slot distance scale: sensor range (et) or arena diagonal (oracle), m
+    sensor_range: np.ndarray,  # (N,) rho_max, m
+    noise: np.ndarray,  # (N, K, 2) range and bearing noise already scaled by their std (zero if none)
+    range_noisy: np.ndarray,  # (N,) range noise on
+    bearing_noisy: np.ndarray,  # (N,) bearing noise on
+    coefficients: np.ndarray,  # k_t, k_o1, effective k_o2, unsafe, collision, out-of-bounds, success
+    charge_once: bool,  # unsafe_penalty_mode == "once"
+    oracle: bool,  # oracle observation (every obstacle visible) instead of et
+    in_unsafe: np.ndarray,  # (N, K) in: E_r of the last step; out: this step's
+    min_distances: np.ndarray,  # (N, K) running minimum, updated
+    distances: np.ndarray,  # (N, K) out: centre distances (NaN in padded slots)
+    detected: np.ndarray,  # (N, K) out: E_d with the true distance (Eq. 5)
+    flags: np.ndarray,  # (N, 3) out: collision, out_of_bounds, success (inside the target circle)
+    terms: np.ndarray,  # (6, N) out: target, obstacle, unsafe, collision, out_of_bounds, success
+    rewards: np.ndarray,  # (N,) out: the sum of the terms (Eq. 16)
+    observations: np.ndarray,  # (N, 4 + 2 slots) float32 out
+    keys: np.ndarray,  # (K, 2) scratch
+) -> None:
+    n_envs, n_slots = mask.shape
+    slots = (observations.shape[1] - 4) // 2
+    k_t, k_o1, k_o2 = coefficients[0], coefficients[1], coefficients[2]
+    for i in range(n_envs):
+        x = vehicle[i, 0]
+        y = vehicle[i, 1]
+        psi = vehicle[i, 2]
+        cos_psi = math.cos(psi)
+        sin_psi = math.sin(psi)
+        entered = False
+        inside = False
+        collision = False
+        nearest = -1
+        nearest_surface = 0.0
+        count = 0
+        for j in range(n_slots):
+            if not mask[i, j]:
+                distances[i, j] = np.nan
+                detected[i, j] = False
+                in_unsafe[i, j] = False
+                continue
+            px = positions[i, j, 0]
+            py = positions[i, j, 1]
+            d = math.hypot(px - x, py - y)  # World._events
+            distances[i, j] = d
+            unsafe = d <= unsafe_radius[i, j]
+            if unsafe and not in_unsafe[i, j]:
+                entered = True
+            inside = inside or unsafe
+            in_unsafe[i, j] = unsafe
+            if d <= collision_radius[i, j]:
+                collision = True
+            if d < min_distances[i, j]:
+                min_distances[i, j] = d
+            detected[i, j] = d <= radius[i, j] + sensor_range[i]
+            if detected[i, j]:
+                surface = d - radius[i, j]
+                if nearest < 0 or surface < nearest_surface:
+                    nearest = j
+                    nearest_surface = surface
+            # Measured distance and bearing (Eq. 1-3) with the sensor noise, for the observation.
+            dx = px - x
+            dy = py - y
+            x_r = cos_psi * dx + sin_psi * dy
+            y_r = -sin_psi * dx + cos_psi * dy
+            rho = math.hypot(x_r, y_r)
+            alpha = math.atan2(y_r, x_r)
+            if range_noisy[i]:
+                rho = max(0.0, rho + noise[i, j, 0])
+            if bearing_noisy[i]:
+                alpha = wrap(alpha + noise[i, j, 1])
+            if oracle or rho <= radius[i, j] + sensor_range[i]:  # Eq. 5 on the measured distance
+                keys[count, 0] = (rho - radius[i, j]) / scale[i]  # Eq. 6, 8 (E_d = 1)
+                keys[count, 1] = alpha / _PI  # Eq. 7, 9
+                count += 1
+        out_of_bounds = not (arena[i, 0] <= x <= arena[i, 1] and arena[i, 2] <= y <= arena[i, 3])
+        tx = target[i, 0]
+        ty = target[i, 1]
+        success = math.hypot(tx - x, ty - y) <= target_radius[i]
+        flags[i, 0] = collision
+        flags[i, 1] = out_of_bounds
+        flags[i, 2] = success
+        # Reward, Eq. 11, 13-16.
+        desired = math.atan2(ty - y, tx - x)
+        rho_bar_t = math.hypot(tx - x, ty - y) / target_scale[i]
+        r_t = -k_t * (rho_bar_t + abs(wrap(psi - desired)) / _PI)
+        r_o = 0.0
+        if nearest >= 0:
+            dx = positions[i, nearest, 0] - x
+            dy = positions[i, nearest, 1] - y
+            alpha = math.atan2(-sin_psi * dx + cos_psi * dy, cos_psi * dx + sin_psi * dy)
+            e_r = 1.0 if in_unsafe[i, nearest] else 0.0
+            k_o = k_o1 + e_r * k_o2
+            r_o = -k_o * ((1.0 - nearest_surface / sensor_range[i]) + (1.0 - abs(alpha / _PI)))
+        charged = entered if charge_once else inside
+        r_u = coefficients[3] if charged else 0.0
+        r_c = coefficients[4] if collision else 0.0
+        r_b = coefficients[5] if out_of_bounds else 0.0
+        r_s = coefficients[6] if success and not collision else 0.0
+        terms[0, i] = r_t
+        terms[1, i] = r_o
+        terms[2, i] = r_u
+        terms[3, i] = r_c
+        terms[4, i] = r_b
+        terms[5, i] = r_s
+        rewards[i] = r_t + r_o + r_u + r_c + r_b + r_s
+        # Observation: header (Eq. 4), then the nearest slots sorted by (distance, bearing).
+        observations[i, 0] = psi / _PI
+        observations[i, 1] = desired / _PI
+        observations[i, 2] = clip((tx - x) / spans[i, 0])
+        observations[i, 3] = clip((ty - y) / spans[i, 1])
+        for s in range(slots):
+            best = -1
+            for c in range(count):
+                if keys[c, 0] == np.inf:
+                    continue
+                if best < 0 or keys[c, 0] < keys[best, 0]:
+                    best = c
+                elif keys[c, 0] == keys[best, 0] and keys[c, 1] < keys[best, 1]:
+                    best = c  # sorting (distance, bearing) pairs breaks distance ties by bearing
+            if best < 0:
+                observations[i, 4 + 2 * s] = 1.0
+                observations[i, 5 + 2 * s] = 1.0
+            else:
+                observations[i, 4 + 2 * s] = clip(keys[best, 0])
+                observations[i, 5 + 2 * s] = clip(keys[best, 1])
+                keys[best, 0] = np.inf
