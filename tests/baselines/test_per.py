@@ -157,3 +157,37 @@ def test_per_sac_rejects_another_buffer_class():
 def test_buffer_rejects_several_envs():
     with pytest.raises(ValueError, match="n_envs must be 1, got 2"):
         PrioritizedReplayBuffer(8, OBS, ACT, n_envs=2)
+
+
+def test_with_unit_weights_per_sac_makes_the_same_update_as_sb3_sac():
+    from stable_baselines3 import SAC
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.type_aliases import ReplayBufferSamples
+
+    from baselines.per import PrioritizedReplayBufferSamples
+
+    rng = np.random.default_rng(0)
+    batch = ReplayBufferSamples(
+        observations=th.tensor(rng.uniform(-1, 1, (8, 3)), dtype=th.float32),
+        actions=th.tensor(rng.uniform(-1, 1, (8, 1)), dtype=th.float32),
+        next_observations=th.tensor(rng.uniform(-1, 1, (8, 3)), dtype=th.float32),
+        dones=th.zeros(8, 1),
+        rewards=th.tensor(rng.uniform(-1, 0, (8, 1)), dtype=th.float32),
+    )
+    kwargs = {"seed": 0, "device": "cpu", "policy_kwargs": {"net_arch": [8, 8]}, "learning_starts": 0}
+    sac, per = SAC("MlpPolicy", "Pendulum-v1", **kwargs), PERSAC("MlpPolicy", "Pendulum-v1", **kwargs)
+    for model in (sac, per):
+        model.set_logger(configure(None, []))
+    obs = np.zeros((1, 3), dtype=np.float32)
+    for _ in range(8):
+        per.replay_buffer.add(obs, obs, np.zeros((1, 1)), np.zeros(1), np.zeros(1), [{}])
+    sac.replay_buffer.sample = lambda batch_size, env=None: batch
+    per.replay_buffer.sample = lambda batch_size, env=None: PrioritizedReplayBufferSamples(
+        *batch[:5], discounts=None, weights=th.ones(8, 1), indices=np.arange(8)
+    )
+    for model in (sac, per):
+        th.manual_seed(1)
+        model.train(gradient_steps=3, batch_size=8)
+    for (name, a), (_, b) in zip(sac.policy.state_dict().items(), per.policy.state_dict().items(), strict=True):
+        th.testing.assert_close(a, b, msg=name)
+    assert not np.allclose(per.replay_buffer._sum_tree.leaves(np.arange(8)), 1.0)  # priorities moved
