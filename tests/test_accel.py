@@ -1,0 +1,51 @@
+"""The optional numba kernels give exactly the pure-Python floats (issue 8; SPEC §2)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from auvbench import accel
+from auvbench.dynamics import MODEL_NAMES, VehicleState, get_model
+
+
+def _random_states(count: int, seed: int) -> list[tuple[VehicleState, float, tuple[float, float]]]:
+    rng = np.random.default_rng(seed)
+    cases = []
+    for _ in range(count):
+        state = VehicleState(
+            *rng.uniform(-50, 50, 2), rng.uniform(-np.pi, np.pi), rng.uniform(0.5, 1.8), *rng.uniform(-0.4, 0.4, 3)
+        )
+        cases.append((state, float(rng.uniform(-0.5, 0.5)), tuple(rng.uniform(-0.3, 0.3, 2))))
+    return cases
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_compiled_kernel_returns_the_same_floats(name):
+    model = get_model(name)
+    fast = accel.accelerate(model)
+    if fast is model:
+        pytest.skip("numba not available")
+    assert fast.name == model.name and fast.params == model.params
+    for state, command, current in _random_states(200, seed=1):
+        assert fast.step(state, command, current) == model.step(state, command, current)
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_batch_stepper_returns_the_scalar_floats(name):
+    model = get_model(name)
+    cases = _random_states(64, seed=2)
+    states = np.array([c[0] for c in cases])
+    commands = np.array([c[1] for c in cases])
+    currents = np.array([c[2] for c in cases])
+    stepped = accel.batch_stepper(model)(states, commands, currents, 0.5, 5)
+    expected = np.array([model.step(*c) for c in cases])
+    if accel.numba_available():
+        np.testing.assert_array_equal(stepped, expected)
+    else:
+        np.testing.assert_allclose(stepped, expected, rtol=0, atol=1e-12)
+
+
+def test_switch_off_by_environment_variable(monkeypatch):
+    monkeypatch.setenv(accel.ENV_SWITCH, "0")
+    assert not accel.numba_available()

@@ -1,0 +1,151 @@
+"""The native batched env equals the single env, sub-env by sub-env (issue 8; SPEC §3-§5)."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import auvbench
+from auvbench import vector_env
+from auvbench.evaluate.rollout import run_episode
+from auvbench.scenarios import get, names
+from auvbench.vector_env import AUVVectorEnv, rollout_batch
+
+IDS = [get(name).gym_id for name in names()]
+TOLERANCE = 1e-9
+
+
+@pytest.fixture(params=["compiled", "numpy"])
+def post_step_path(request, monkeypatch):
+    """Run a test through the fused numba loop and through the numpy fallback."""
+    if request.param == "numpy":
+        monkeypatch.setattr(vector_env, "compiled_post_step", lambda: None)
+    elif auvbench.accel.compiled_post_step() is None:
+        pytest.skip("numba not available")
+    return request.param
+
+
+def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **kwargs) -> None:
+    """Step the batch and ``n_envs`` single envs (reset(seed=seed + i), reset() after an episode) side by side."""
+    batch = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
+    singles = [gym.make(env_id, **kwargs) for _ in range(n_envs)]
+    actions = np.random.default_rng(seed).uniform(-1.3, 1.3, (n_steps, n_envs, 1)).astype(np.float32)
+    observations, info = batch.reset(seed=seed)
+    for i, env in enumerate(singles):
+        single_obs, single_info = env.reset(seed=seed + i)
+        np.testing.assert_allclose(observations[i], single_obs, rtol=0, atol=TOLERANCE)
+        assert info["layout_seed"][i] == single_info["layout_seed"]
+    done = [False] * n_envs
+    episodes_ended = 0
+    for t in range(n_steps):
+        observations, rewards, terminated, truncated, info = batch.step(actions[t])
+        for i, env in enumerate(singles):
+            if done[i]:  # next-step autoreset: the action is ignored, the reset observation returned
+                single_obs, single_info = env.reset()
+                expected = (0.0, False, False)
+                assert info["layout_seed"][i] == single_info["layout_seed"]
+            else:
+                single_obs, reward, term, trunc, single_info = env.step(actions[t, i])
+                expected = (reward, term, trunc)
+                for key in ("is_success", "collision", "out_of_bounds", "unsafe"):
+                    assert info[key][i] == single_info[key], (t, i, key)
+                if term or trunc:
+                    episodes_ended += 1
+                    count = len(single_info["min_distance"])
+                    np.testing.assert_allclose(
+                        info["min_distance"][i][:count], single_info["min_distance"], rtol=0, atol=TOLERANCE
+                    )
+            done[i] = expected[1] or expected[2]
+            context = f"{env_id} {kwargs} step {t} env {i}"
+            np.testing.assert_allclose(observations[i], single_obs, rtol=0, atol=TOLERANCE, err_msg=context)
+            assert rewards[i] == pytest.approx(expected[0], abs=TOLERANCE), context
+            assert (bool(terminated[i]), bool(truncated[i])) == expected[1:], context
+    assert episodes_ended >= n_envs  # every sub-env went through at least one autoreset
+    batch.close()
+
+
+@pytest.mark.parametrize("env_id", IDS)
+def test_batch_equals_single_env_on_every_id(env_id, post_step_path):
+    _compare(env_id)
+
+
+@pytest.mark.parametrize(
+    ("env_id", "kwargs"),
+    [
+        ("auvbench/DynamicObstacle-v0", {"observation": "oracle"}),
+        ("auvbench/RandomDynamic-v0", {"observation": "oracle", "obstacle_slots": 2}),
+        ("auvbench/RandomDynamicHard-v0", {"observation": "sonar", "sonar_rays": 8}),
+        ("auvbench/RandomStatic-v0", {"obstacle_slots": 3, "dynamics": "nomoto", "reward": "plain"}),
+        ("auvbench/MultiObstacle-v0", {"reward_coefficients": {"unsafe_penalty_mode": "per_step", "k_o2": 0.5}}),
+        (
+            "auvbench/MultiObstacle-v0",
+            {"sensor_noise": (0.3, 0.05), "action_delay": 2, "rudder_failure": {"step": 30, "kind": "stuck"}},
+        ),
+        ("auvbench/SingleObstacle-v0", {"current": (0.25, 1.2), "sensor_range": 10.0}),
+    ],
+)
+def test_batch_equals_single_env_with_kwargs(env_id, kwargs, post_step_path):
+    _compare(env_id, **kwargs)
+
+
+def test_make_vec_returns_the_native_batch_for_every_id():
+    for env_id in IDS:
+        env = gym.make_vec(env_id, num_envs=4)
+        assert isinstance(env, AUVVectorEnv)
+        assert env.observation_space.shape == (4, *gym.make(env_id).observation_space.shape)
+        assert env.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
+        observations, _ = env.reset(seed=0)
+        assert env.observation_space.contains(observations)
+
+
+def test_per_env_seeds_and_layouts():
+    env = AUVVectorEnv(3, "RandomDynamic")
+    _, info = env.reset(seed=100)
+    assert info["layout_seed"].tolist() == [100, 101, 102]
+    _, info = env.reset(seed=[5, 9, 5])
+    assert info["layout_seed"].tolist() == [5, 9, 5]
+    assert env.layout(0) == env.layout(2) != env.layout(1)
+    _, info = env.reset(seed=0, options={"layout_seed": 10_000})
+    assert info["layout_seed"].tolist() == [10_000] * 3
+
+
+def test_non_finite_actions_are_refused():
+    env = AUVVectorEnv(2, "SingleObstacle")
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([[0.0], [np.nan]]))
+
+
+def test_disabled_autoreset_and_reset_mask():
+    env = AUVVectorEnv(2, "SingleObstacle", autoreset_mode="Disabled", max_episode_steps=3)
+    first, _ = env.reset(seed=0)
+    for _ in range(3):
+        _, _, _, truncated, _ = env.step(np.zeros((2, 1)))
+    assert truncated.all()
+    _, _, _, truncated, _ = env.step(np.zeros((2, 1)))  # no autoreset: the episodes run on
+    assert truncated.all()
+    observations, _ = env.reset(options={"reset_mask": np.array([True, False])})
+    np.testing.assert_array_equal(observations[0], first[0])
+    assert env.steps.tolist() == [0, 4]
+
+
+def test_rollout_batch_equals_single_env_episodes():
+    def policy(observations):
+        return np.clip(-2.0 * (observations[..., :1] - observations[..., 1:2]), -1.0, 1.0)
+
+    seeds = [10_000, 10_001, 10_002]
+    records = rollout_batch(policy, "auvbench/RandomDynamic-v0", seeds, batch_size=2)
+    env = gym.make("auvbench/RandomDynamic-v0")
+    for seed, record in zip(seeds, records):
+        expected = run_episode(env, lambda obs: policy(obs[None])[0], seed)
+        assert record.seed == seed
+        assert (record.success, record.collision, record.out_of_bounds) == (
+            expected.success,
+            expected.collision,
+            expected.out_of_bounds,
+        )
+        for field in ("positions", "obstacle_positions", "obstacle_distances", "rewards"):
+            np.testing.assert_allclose(getattr(record, field), getattr(expected, field), rtol=0, atol=TOLERANCE)
+        for field in ("detected", "in_unsafe_zone"):
+            np.testing.assert_array_equal(getattr(record, field), getattr(expected, field))
