@@ -1,0 +1,60 @@
+"""pytest-benchmark pairs of issue 8: ``pytest benchmarks`` (each group is auvbench beside its peer).
+
+Nothing here asserts a speed. CI runs ``pytest benchmarks --benchmark-disable``, which calls every workload
+once at its smallest size to keep the benchmarks working; ``python -m benchmarks.report`` prints the ratios.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from benchmarks import workloads as wl
+
+
+def _run(benchmark, make, full: int, smoke: int, rounds: int = 5) -> None:
+    """Time ``make(size)()`` over ``rounds`` rounds (one call at the smoke size when benchmarks are disabled)."""
+    size = smoke if benchmark.disabled else full
+    run = make(size)
+    if not benchmark.disabled:
+        run()  # warm-up: compilation and caches are not the env's steady speed
+    steps = benchmark.pedantic(run, rounds=rounds, iterations=1)
+    benchmark.extra_info["env_steps_per_call"] = steps
+
+
+@pytest.mark.benchmark(group="1-single-env-step")
+@pytest.mark.parametrize("env_id", [wl.SINGLE_ENV, wl.PEER_ENV])
+def test_single_env_steps(benchmark, env_id):
+    _run(benchmark, lambda n: wl.single_env(env_id, n), full=4_000, smoke=50)
+
+
+@pytest.mark.benchmark(group="2-batched-env")
+@pytest.mark.parametrize(
+    ("env_id", "num_envs", "mode"),
+    [
+        (wl.SINGLE_ENV, 1024, "vector_entry_point"),
+        (wl.EVALUATION_ENV, 1024, "vector_entry_point"),
+        (wl.PEER_ENV, 64, "sync"),
+    ],
+)
+def test_vector_env_steps(benchmark, env_id, num_envs, mode):
+    smoke_envs = 4 if benchmark.disabled else num_envs
+    _run(benchmark, lambda n: wl.vector_env(env_id, smoke_envs, n, mode), full=40, smoke=3)
+
+
+@pytest.mark.benchmark(group="4-sb3-training")
+@pytest.mark.parametrize("algo", ["SAC", "PPO"])
+@pytest.mark.parametrize("env_id", [wl.TRAINING_ENV, wl.PEER_ENV])
+def test_sb3_training_steps(benchmark, algo, env_id):
+    pytest.importorskip("stable_baselines3")
+    full = 400 if algo == "SAC" else 1024
+    _run(benchmark, lambda n: wl.sb3_training(algo, env_id, n), full=full, smoke=8, rounds=3)
+
+
+@pytest.mark.benchmark(group="5-evaluation")
+@pytest.mark.parametrize("batched", [True, False], ids=["rollout_batch", "single-env"])
+def test_evaluation_of_test_seeds(benchmark, batched):
+    count = 4 if benchmark.disabled else len(wl.TEST_SEEDS)
+    seeds = range(wl.TEST_SEEDS.start, wl.TEST_SEEDS.start + count)
+    wl.evaluation(wl.EVALUATION_ENV, seeds, batched=True)()  # draws the layouts once, for both
+    steps = benchmark.pedantic(wl.evaluation(wl.EVALUATION_ENV, seeds, batched), rounds=1, iterations=1)
+    benchmark.extra_info["env_steps_per_call"] = steps

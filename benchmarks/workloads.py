@@ -1,0 +1,117 @@
+"""The timed workloads of issue 8, each a callable doing one unit of work and returning its env steps.
+
+Every target is a pair (auvbench and its peer) built from the same function with the same settings, so a
+ratio compares like with like. :mod:`benchmarks.test_speed` times them with pytest-benchmark and
+:mod:`benchmarks.report` interleaves their rounds in one process and prints the ratio table.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+import auvbench  # noqa: F401 - registers the ids
+
+Workload = Callable[[], int]
+
+PEER_ENV = "Pendulum-v1"
+SINGLE_ENV = "auvbench/MultiObstacle-v0"
+TRAINING_ENV = "auvbench/SingleObstacle-v0"
+EVALUATION_ENV = "auvbench/RandomDynamic-v0"
+TEST_SEEDS = range(10_000, 11_000)
+
+
+def single_env(env_id: str, steps: int = 2_000, seed: int = 0) -> Workload:
+    """``steps`` calls of ``env.step`` through ``gym.make`` (its wrappers), resetting after each episode."""
+    env = gym.make(env_id)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+
+    def run() -> int:
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        return steps
+
+    return run
+
+
+def vector_env(env_id: str, num_envs: int, steps: int, mode: str, seed: int = 0) -> Workload:
+    """``steps`` batched steps of ``gym.make_vec(env_id, num_envs, vectorization_mode=mode)``, actions drawn
+    uniformly; the first call also resets. Returns env steps (``steps * num_envs``)."""
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+
+    def run() -> int:
+        for action in actions:
+            env.step(action)
+        return steps * num_envs
+
+    return run
+
+
+def warm_layouts(env_id: str, num_envs: int, steps: int, calls: int, seed: int = 0) -> None:
+    """Draw (and cache) every random layout that ``calls`` calls of a fresh :func:`vector_env` workload of
+    this size will reset into.
+
+    Random layouts are drawn once per process (about 13 ms each, the corridor search); a workload seeded the
+    same way resets into the same layouts, so this untimed run leaves the timed calls measuring the env alone.
+    """
+    run = vector_env(env_id, num_envs, steps, "vector_entry_point", seed)
+    for _ in range(calls):
+        run()
+
+
+def sb3_training(algo: str, env_id: str, steps: int, seed: int = 0) -> Workload:
+    """``model.learn(steps)`` of SB3's SAC or PPO with its default hyperparameters (one env, CPU).
+
+    The model is built once (and, for SAC, past ``learning_starts``), so each call times learning alone.
+    """
+    import torch
+    from stable_baselines3 import PPO, SAC
+
+    torch.set_num_threads(1)  # the same for both envs; keeps a 2-core machine from oversubscribing
+    env = gym.make(env_id)
+    if algo == "SAC":
+        model: Any = SAC("MlpPolicy", env, seed=seed, learning_starts=100, device="cpu")
+    elif algo == "PPO":
+        model = PPO("MlpPolicy", env, seed=seed, n_steps=256, batch_size=64, device="cpu")
+    else:
+        raise ValueError(f"algo must be SAC or PPO, got {algo!r}")
+    model.learn(total_timesteps=max(steps, 256 if algo == "PPO" else 101))
+
+    def run() -> int:
+        model.learn(total_timesteps=steps, reset_num_timesteps=False)
+        return steps
+
+    return run
+
+
+def zero_policy_batch(observations: np.ndarray) -> np.ndarray:
+    """Rudder amidships for every sub-env."""
+    return np.zeros((len(observations), 1), dtype=np.float32)
+
+
+def evaluation(env_id: str, seeds: range, batched: bool) -> Workload:
+    """One episode per test seed with the zero policy: :func:`auvbench.vector_env.rollout_batch`, or the
+    evaluator's single-env loop (:func:`auvbench.evaluate.rollout.evaluate_policy`)."""
+    from auvbench.evaluate.rollout import evaluate_policy
+    from auvbench.vector_env import rollout_batch
+
+    def run() -> int:
+        if batched:
+            records = rollout_batch(zero_policy_batch, env_id, list(seeds))
+        else:
+            records = evaluate_policy(
+                lambda obs: np.zeros(1, dtype=np.float32), env_id, seeds=list(seeds), progress=False
+            ).records
+        return sum(len(r.rewards) for r in records)
+
+    return run
