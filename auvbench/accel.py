@@ -7,7 +7,8 @@ that steps a whole batch, and hands them to the single env (:func:`accelerate`) 
 
 * Same numbers: the compiled kernels use the same libm calls in the same order, so they return exactly the
   pure-Python floats. :func:`_compiled` checks that on reference inputs before a compiled kernel is used
-  (which also catches a stale on-disk cache after an edit in another file) and falls back to pure Python if not.
+  (which also catches a stale on-disk cache after an edit in another file: it then compiles afresh) and falls
+  back to pure Python with a warning if they still differ.
 * Cached: compiled code is stored by numba next to the dynamics sources (or in its user cache directory), so
   later processes load it in about 0.4 s instead of compiling.
 * Switch it off with the environment variable ``AUVBENCH_NUMBA=0`` (pure Python everywhere).
@@ -111,24 +112,26 @@ def _reference_cases(model: VehicleModel) -> list[tuple]:
     return cases
 
 
-@cache
-def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None]] | None:
-    """The compiled (step_kernel, _step_all) of a model module, or None if numba is off or disagrees."""
-    if not numba_available():
-        return None
+def _build(model_name: str, use_cache: bool) -> tuple[Callable[..., tuple], Callable[..., None]]:
+    """Compile the (step_kernel, _step_all) of a model module, loading numba's on-disk cache if ``use_cache``."""
     import numba
 
-    from auvbench.dynamics import get_model
-
+    jit = numba.njit(cache=use_cache)
     module, names = _HOT_PATHS[model_name]
-    state_globals = dict(vars(state_module))
-    wrap = numba.njit(cache=True)(_clone(state_module.wrap_angle, state_globals, "wrap_angle"))
+    wrap = jit(_clone(state_module.wrap_angle, dict(vars(state_module)), "wrap_angle"))
     module_globals = dict(vars(module), wrap_angle=wrap)
     for name in names:
-        module_globals[name] = numba.njit(cache=True)(_clone(getattr(module, name), module_globals, name))
+        module_globals[name] = jit(_clone(getattr(module, name), module_globals, name))
     kernel = module_globals["step_kernel"]
     loop_globals = dict(globals(), step_kernel=kernel)
-    step_all = numba.njit(cache=True)(_clone(_step_all, loop_globals, f"_step_all_{model_name}"))
+    return kernel, jit(_clone(_step_all, loop_globals, f"_step_all_{model_name}"))
+
+
+def _agrees(model_name: str, kernel: Callable[..., tuple], step_all: Callable[..., None]) -> bool:
+    """Whether the compiled kernel and loop return exactly the pure-Python floats on the reference inputs."""
+    from auvbench.dynamics import get_model
+
+    module = _HOT_PATHS[model_name][0]
     model = get_model(model_name)
     cases = _reference_cases(model)
     states = np.array([case[:7] for case in cases])
@@ -137,15 +140,28 @@ def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None
     out = np.empty_like(states)
     step_all(states, commands, currents, 0.5, 5, model.params.delta_max, model.params.t_delta, cases[0][-1], out)
     expected = [module.step_kernel(*case) for case in cases]
-    if [kernel(*case) for case in cases] != expected or out.tolist() != [list(e) for e in expected]:
-        warnings.warn(
-            f"numba-compiled {model_name} dynamics differ from pure Python on reference inputs "
-            f"(stale cache or a compiler difference); using pure Python. Clear __pycache__/*.nbi to retry.",
-            RuntimeWarning,
-            stacklevel=2,
-        )
+    return [kernel(*case) for case in cases] == expected and out.tolist() == [list(e) for e in expected]
+
+
+@cache
+def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None]] | None:
+    """The compiled (step_kernel, _step_all) of a model, or None if numba is off or disagrees with Python.
+
+    numba's cache does not notice an edit in another file (``_step_all`` inlines the model's kernel), so a
+    disagreement first triggers a fresh compilation without the cache.
+    """
+    if not numba_available():
         return None
-    return kernel, step_all
+    for use_cache in (True, False):
+        kernel, step_all = _build(model_name, use_cache)
+        if _agrees(model_name, kernel, step_all):
+            return kernel, step_all
+    warnings.warn(
+        f"numba-compiled {model_name} dynamics differ from pure Python on reference inputs; using pure Python",
+        RuntimeWarning,
+        stacklevel=2,
+    )
+    return None
 
 
 @cache

@@ -12,9 +12,11 @@ the same trajectories to 1e-9 for the same seeds and actions (``tests/test_vecto
 * Autoreset: gymnasium 1.x's next-step mode (default): the step after an episode ends resets that sub-env
   (its action is ignored; reward 0, not terminated, not truncated, the reset's observation). ``autoreset_mode=
   "Disabled"`` leaves finished sub-envs running until ``reset(options={"reset_mask": mask})``.
-* Dynamics: with numba (``auvbench[fast]``) the single env's compiled scalar kernel in a loop (the same floats);
-  without, the model's numpy ``step_batch``. Everything else is numpy over ``(num_envs, max_obstacles)``
-  arrays; layouts with fewer obstacles are padded with masked slots.
+* Compute: with numba (``auvbench[fast]``) the dynamics are the single env's compiled scalar kernel in a loop
+  (the same floats) and events, reward and the et/oracle observation one compiled loop
+  (:mod:`auvbench.vector_kernels`); without numba (or for the sonar), numpy over ``(num_envs,
+  max_obstacles)`` arrays, and the model's numpy ``step_batch``. Layouts with fewer obstacles are padded with
+  masked slots.
 * ``info`` holds arrays: ``is_success``, ``collision``, ``out_of_bounds``, ``unsafe``, ``layout_seed`` and the
   ``reward_terms`` by name, every step; ``min_distance`` and ``min_clearance`` (NaN in padded slots) with their
   ``_min_distance`` mask where an episode ended. The per-obstacle arrays of the single env's info are the

@@ -1,7 +1,7 @@
 """The batched env's events, reward and observation as one loop over the sub-envs, for numba (issue 8).
 
 :func:`post_step` is plain Python over arrays and ``math`` so that ``numba.njit`` compiles it (through
-:func:`auvbench.accel.compiled_function`); it does per sub-env what ``World._events``, ``reward.reward_terms``
+:func:`auvbench.accel.compiled_post_step`); it does per sub-env what ``World._events``, ``reward.reward_terms``
 and the ``et``/``oracle`` observations do (SPEC §3-§4, Eq. 1-16), with the same scalar arithmetic. The
 numpy methods of :class:`~auvbench.vector_env.AUVVectorEnv` are the reference and the fallback without numba;
 ``tests/test_vector_env.py`` checks both against the single env.

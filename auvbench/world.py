@@ -154,17 +154,19 @@ class World:
         return self.events
 
     def _events(self, previous_unsafe: list[bool]) -> StepEvents:
-        x, y = self.vehicle.x, self.vehicle.y
-        distances = [math.hypot(p[0] - x, p[1] - y) for p in self.obstacle_positions]
-        unsafe = [d <= r for d, r in zip(distances, self.unsafe_radii)]
-        target = self.layout.target
+        # The step's hot path: locals and positional arguments (the fields in StepEvents' order) save lookups.
+        vehicle, layout, hypot = self.vehicle, self.layout, math.hypot
+        x, y = vehicle[0], vehicle[1]
+        distances = [hypot(px - x, py - y) for px, py in self.obstacle_positions]
+        unsafe = list(map(operator.le, distances, self.unsafe_radii))
+        tx, ty = layout.target
         return StepEvents(
-            distances=distances,
-            collision=any(map(operator.le, distances, self.collision_radii)),
-            out_of_bounds=not self.layout.arena.contains(x, y),
-            success=math.hypot(target[0] - x, target[1] - y) <= self.layout.target_radius,
-            unsafe=unsafe,
-            entered_unsafe=any(map(operator.gt, unsafe, previous_unsafe)),  # now and not before
+            distances,
+            any(map(operator.le, distances, self.collision_radii)),  # collision
+            not layout.arena.contains(x, y),  # out_of_bounds
+            hypot(tx - x, ty - y) <= layout.target_radius,  # success
+            unsafe,
+            any(map(operator.gt, unsafe, previous_unsafe)),  # entered_unsafe: now and not before
         )
 
     @property
