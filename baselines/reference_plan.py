@@ -139,6 +139,32 @@ def status(out: Path) -> list[dict[str, Any]]:
     return rows
 
 
+def estimate_hours(out: Path, workers: int = 2) -> float | None:
+    """Hours left for the incomplete runs, from the complete runs' ``training.json``: per algorithm the mean
+    steps per episode and steps per second; None before every algorithm has a complete run."""
+    from baselines.train import episodes_logged
+
+    speed: dict[str, list[float]] = {}
+    length: dict[str, list[float]] = {}
+    seconds = 0.0
+    for r in plan():
+        record = Path(r.run_dir(out)) / "training.json"
+        if is_run_complete(r.run_dir(out)) and record.is_file():
+            data = json.loads(record.read_text(encoding="utf-8"))
+            if data.get("steps_per_second"):
+                speed.setdefault(r.algo, []).append(data["steps_per_second"])
+                length.setdefault(r.algo, []).append(data["timesteps"] / data["episodes"])
+    for r in plan():
+        if is_run_complete(r.run_dir(out)):
+            continue
+        if r.algo not in speed:
+            return None
+        left = EPISODES - episodes_logged(Path(r.run_dir(out)) / "monitor.csv")
+        per_episode = sum(length[r.algo]) / len(length[r.algo])
+        seconds += left * per_episode / (sum(speed[r.algo]) / len(speed[r.algo]))
+    return seconds / 3600 / workers
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m baselines.reference_plan", description=__doc__.split("\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
@@ -158,6 +184,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{row['stage']:<9} {row['run']}: {state}")
     done = sum(row["complete"] for row in rows)
     print(f"{done} of {len(rows)} runs complete")
+    hours = estimate_hours(args.out, args.workers)
+    if hours is not None:
+        print(f"about {hours:.1f} h left with {args.workers} workers at the complete runs' speeds")
     return 0
 
 
