@@ -106,7 +106,7 @@ class AUVEnv(gym.Env):
         self.model: VehicleModel = accelerate(get_model(dynamics))
         self.reward_config = RewardConfig.from_any({**(reward_coefficients or {}), "mode": reward})
         self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
-        self.layout = self._layout(0)
+        self.layout = self.layout_for_seed(0)
         max_obstacles = (
             self.scenario.random.n_obstacles[1] if self.scenario.random is not None else len(self.layout.obstacles)
         )
@@ -120,7 +120,8 @@ class AUVEnv(gym.Env):
         self.trail: list[tuple[float, float]] = []
         self._renderer: Any = None
 
-    def _layout(self, layout_seed: int) -> ScenarioSpec:
+    def layout_for_seed(self, layout_seed: int) -> ScenarioSpec:
+        """The layout an episode with ``layout_seed`` runs in, with this env's keyword overrides applied."""
         layout = self.scenario.layout(layout_seed)
         if not self._overrides:
             return layout
@@ -139,7 +140,7 @@ class AUVEnv(gym.Env):
                 self.layout_seed = int(seed)
             else:
                 self.layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
-            self.layout = self._layout(self.layout_seed)
+            self.layout = self.layout_for_seed(self.layout_seed)
         self.world = World(self.layout, self.model)
         self.trail = [(self.world.vehicle.x, self.world.vehicle.y)]
         info = self._info({})
@@ -148,7 +149,7 @@ class AUVEnv(gym.Env):
         return self.observation_type.observe(self.world, self.np_random), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        command = _rudder_fraction(action)
+        command = rudder_fraction(action)
         self.world.step(command * self.model.delta_max)
         events = self.world.events
         terms = reward_terms(self.reward_config, self.world)
@@ -206,7 +207,7 @@ def step_info(world: World, terms: dict[str, float], layout_seed: int) -> dict[s
     }
 
 
-def _rudder_fraction(action: Any) -> float:
+def rudder_fraction(action: Any) -> float:
     """The action as a float in [-1, 1]; NaN or inf raise ValueError naming the action."""
     if type(action) is np.ndarray and action.shape == (1,) and action.dtype.kind == "f":
         value = float(action[0])  # the common case, without the conversions below (same float)

@@ -227,14 +227,14 @@ class AUVVectorEnv(VectorEnv):
         key = layout_seed if self.scenario.randomised else 0
         row = self._rows.get(key)
         if row is None:
-            row = self._rows[key] = self._row(self.template._layout(key))
+            row = self._rows[key] = self._row(self.template.layout_for_seed(key))
             row["_float"] = np.concatenate([row[name].ravel() for name in self._float_fields])
             row["_bool"] = np.concatenate([row[name].ravel() for name in self._bool_fields])
         return row
 
     def layout(self, index: int) -> ScenarioSpec:
         """The layout sub-env ``index`` runs in (env kwargs applied)."""
-        return self.template._layout(int(self.layout_seed[index]) if self.scenario.randomised else 0)
+        return self.template.layout_for_seed(int(self.layout_seed[index]) if self.scenario.randomised else 0)
 
     # Reset -------------------------------------------------------------------------------------------------
 

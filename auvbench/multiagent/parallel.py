@@ -11,7 +11,7 @@ from gymnasium.utils import seeding
 from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils.conversions import parallel_to_aec
 
-from auvbench.env import AUVEnv, _rudder_fraction, step_info
+from auvbench.env import AUVEnv, rudder_fraction, step_info
 from auvbench.multiagent import obstacles
 from auvbench.multiagent.routes import auv_layouts
 from auvbench.reward import reward_terms, total_reward
@@ -173,7 +173,7 @@ class AUVParallelEnv(ParallelEnv):
                 self.layout_seed = int(seed)
             else:
                 self.layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
-        self._layout = self._single._layout(self.layout_seed)
+        self._layout = self._single.layout_for_seed(self.layout_seed)
         self.worlds = [World(layout, self._single.model) for layout in auv_layouts(self._layout, self.n_auvs)]
         moving = [i for i, o in enumerate(self._layout.obstacles) if o.motion is not None]
         self._obstacle_index = dict(zip(self._obstacle_names, moving)) if self.obstacle_agents else {}
@@ -204,7 +204,7 @@ class AUVParallelEnv(ParallelEnv):
             raise ValueError(f"actions name unknown agents {unknown}; possible agents are {self.possible_agents}")
         live = list(self.agents)
         delta_max = self._single.model.delta_max
-        commands = {i: _rudder_fraction(actions[name]) * delta_max for name, i in self._live_auvs()}
+        commands = {i: rudder_fraction(actions[name]) * delta_max for name, i in self._live_auvs()}
         velocities = self._obstacle_velocities(actions)
         before = [(w.vehicle.x, w.vehicle.y) for w in self.worlds]
         for i, command in commands.items():
