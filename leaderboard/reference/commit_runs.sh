@@ -12,7 +12,7 @@ for result in leaderboard/reference/runs/*/*/seed*/result.json; do
     file="$run/$name"
     [ -f "$file" ] || { echo "skip $run: no $name" >&2; continue 2; }
   done
-  if [ -n "$(git status --porcelain -- "$run/monitor.csv" "$run/config.yml" "$run/training.json" "$run/result.json" "$run/agent.zip")" ]; then
+  if [ -n "$(git status --porcelain --ignored -- "$run/monitor.csv" "$run/config.yml" "$run/training.json" "$run/result.json" "$run/agent.zip")" ]; then
     paths+=("$run/monitor.csv" "$run/config.yml" "$run/training.json" "$run/result.json" "$run/agent.zip")
   fi
 done
