@@ -165,8 +165,9 @@ def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None
 
 
 @cache
-def compiled_post_step() -> Callable[..., None] | None:
-    """:func:`auvbench.vector_kernels.post_step` compiled by numba, or None without numba."""
+def compiled_vector_kernels() -> dict[str, Callable[..., None]] | None:
+    """The loops of :mod:`auvbench.vector_kernels` (``post_step``, ``move_obstacles``) compiled by numba, or None
+    without numba."""
     if not numba_available():
         return None
     import numba
@@ -174,10 +175,10 @@ def compiled_post_step() -> Callable[..., None] | None:
     from auvbench import vector_kernels
 
     module_globals = dict(vars(vector_kernels))
-    for name in ("wrap", "clip", "post_step"):
+    for name in ("wrap", "clip", "post_step", "move_obstacles"):
         function = getattr(vector_kernels, name)
         module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
-    return module_globals["post_step"]
+    return {name: module_globals[name] for name in ("post_step", "move_obstacles")}
 
 
 def accelerate(model: VehicleModel) -> VehicleModel:
@@ -215,4 +216,4 @@ def batch_stepper(model: VehicleModel) -> BatchStepper:
     return numba_step
 
 
-__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "compiled_post_step", "numba_available"]
+__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "compiled_vector_kernels", "numba_available"]

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from functools import lru_cache
 from typing import Any
 
 import gymnasium as gym
@@ -35,11 +36,12 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from auvbench.accel import batch_stepper, compiled_post_step
+from auvbench.accel import batch_stepper, compiled_vector_kernels
+from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation
-from auvbench.scenarios import TRAIN_SEEDS, ScenarioSpec
+from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec
 from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
 
 _PI = math.pi
@@ -62,6 +64,61 @@ def _wrap(angle: np.ndarray) -> np.ndarray:
 
 def _clip(value: np.ndarray) -> np.ndarray:
     return np.minimum(np.maximum(value, -1.0), 1.0)
+
+
+@lru_cache(maxsize=2 * (len(TRAIN_SEEDS) + len(TEST_SEEDS)))
+def _layout_arrays(layout: ScenarioSpec, k: int, model: VehicleModel) -> dict[str, np.ndarray]:
+    """The per-layout fields of :class:`AUVVectorEnv` for ``k`` obstacle slots, with their packed ``_float`` and
+    ``_bool`` table rows. Cached per process like the layouts themselves (specs are frozen and hashable)."""
+    obstacles = layout.obstacles
+    pad = k - len(obstacles)
+    arena = layout.arena
+    failure = layout.perturbations.rudder_failure
+    current = layout.perturbations.current.velocity()
+    x, y, psi = layout.start
+
+    def padded(values: list, fill: Any) -> np.ndarray:
+        return np.asarray(list(values) + [fill] * pad, dtype=float)
+
+    motions = [o.motion for o in obstacles]
+    lengths = [m.length if m is not None else 1.0 for m in motions]
+    units = [
+        ((m.end_b[0] - m.end_a[0]) / length, (m.end_b[1] - m.end_a[1]) / length) if m is not None else (0.0, 0.0)
+        for m, length in zip(motions, lengths)
+    ]
+    row = {
+        "mask": np.arange(k) < len(obstacles),
+        "radius": padded([o.radius for o in obstacles], 1.0),
+        "collision_radius": padded([layout.collision_radius(o) for o in obstacles], -1.0),
+        "unsafe_radius": padded([layout.unsafe_radius(o) for o in obstacles], -1.0),
+        "detection_radius": padded([o.radius + layout.sensor_range for o in obstacles], -1.0),
+        "moving": np.asarray([m is not None for m in motions] + [False] * pad),
+        "end_a": padded([m.end_a if m is not None else (0.0, 0.0) for m in motions], (0.0, 0.0)),
+        "unit": padded(units, (0.0, 0.0)),
+        "length": padded(lengths, 1.0),
+        "speed": padded([m.speed if m is not None else 0.0 for m in motions], 0.0),
+        "target": np.asarray(layout.target),
+        "target_radius": np.asarray(layout.target_radius),
+        "arena": np.asarray((arena.x_min, arena.x_max, arena.y_min, arena.y_max)),
+        "target_scale": np.asarray(math.hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius),
+        "spans": np.asarray((arena.x_max - arena.x_min, arena.y_max - arena.y_min)),
+        "diagonal": np.asarray(math.hypot(arena.x_max - arena.x_min, arena.y_max - arena.y_min)),
+        "sensor_range": np.asarray(layout.sensor_range),
+        "current": np.asarray(current),
+        "range_std": np.asarray(layout.perturbations.range_noise_std),
+        "bearing_std": np.asarray(layout.perturbations.bearing_noise_std),
+        "failure_step": np.asarray(np.inf if failure is None else float(failure.step)),
+        "failure_stuck": np.asarray(failure is not None and failure.kind == "stuck"),
+        "failure_factor": np.asarray(1.0 if failure is None else failure.factor),
+        "vehicle": np.asarray(model.initial_state(x, y, psi, current_xy=current)),
+        "positions": padded([o.position for o in obstacles], (_FAR, _FAR)),
+        "velocities": padded([initial_obstacle_velocity(o) for o in obstacles], (0.0, 0.0)),
+    }
+    row["_float"] = np.concatenate([row[name].ravel() for name in _STATIC_FIELDS if row[name].dtype != bool])
+    row["_bool"] = np.concatenate([row[name].ravel() for name in _STATIC_FIELDS if row[name].dtype == bool])
+    for array in row.values():
+        array.flags.writeable = False
+    return row
 
 
 class AUVVectorEnv(VectorEnv):
@@ -146,7 +203,9 @@ class AUVVectorEnv(VectorEnv):
         self._stuck = np.full(n, np.nan)
         self._needs_reset = np.zeros(n, dtype=bool)
         kind = self.observation_type
-        self._post_step = None if isinstance(kind, SonarObservation) else compiled_post_step()
+        kernels = compiled_vector_kernels()
+        self._post_step = None if kernels is None or isinstance(kind, SonarObservation) else kernels["post_step"]
+        self._move_kernel = None if kernels is None else kernels["move_obstacles"]
         self._noise_table = np.zeros((n, k, 2))
         config = self.reward_config
         self._coefficients = np.asarray(
@@ -167,60 +226,17 @@ class AUVVectorEnv(VectorEnv):
     # Layouts -----------------------------------------------------------------------------------------------
 
     def _row(self, layout: ScenarioSpec) -> dict[str, np.ndarray]:
-        """A layout's constants and initial state as arrays padded to ``slots`` obstacles."""
-        k = self.slots
-        obstacles = layout.obstacles
-        if len(obstacles) > k:
-            raise ValueError(f"layout {layout.name} has {len(obstacles)} obstacles, the batch holds {k}")
+        """A layout's constants and initial state as arrays padded to ``slots`` obstacles (cached per process)."""
+        if len(layout.obstacles) > self.slots:
+            count = len(layout.obstacles)
+            raise ValueError(f"layout {layout.name} has {count} obstacles, the batch holds {self.slots}")
         if (layout.dt, layout.substeps, layout.perturbations.action_delay) != (
             self.dt,
             self.substeps,
             self.action_delay,
         ):
             raise ValueError("every layout of a batch must share dt, substeps and action_delay")
-        pad = k - len(obstacles)
-        arena = layout.arena
-        failure = layout.perturbations.rudder_failure
-        current = layout.perturbations.current.velocity()
-        x, y, psi = layout.start
-
-        def padded(values: list, fill: Any) -> np.ndarray:
-            return np.asarray(list(values) + [fill] * pad, dtype=float)
-
-        motions = [o.motion for o in obstacles]
-        lengths = [m.length if m is not None else 1.0 for m in motions]
-        units = [
-            ((m.end_b[0] - m.end_a[0]) / length, (m.end_b[1] - m.end_a[1]) / length) if m is not None else (0.0, 0.0)
-            for m, length in zip(motions, lengths)
-        ]
-        return {
-            "mask": np.arange(k) < len(obstacles),
-            "radius": padded([o.radius for o in obstacles], 1.0),
-            "collision_radius": padded([layout.collision_radius(o) for o in obstacles], -1.0),
-            "unsafe_radius": padded([layout.unsafe_radius(o) for o in obstacles], -1.0),
-            "detection_radius": padded([o.radius + layout.sensor_range for o in obstacles], -1.0),
-            "moving": np.asarray([m is not None for m in motions] + [False] * pad),
-            "end_a": padded([m.end_a if m is not None else (0.0, 0.0) for m in motions], (0.0, 0.0)),
-            "unit": padded(units, (0.0, 0.0)),
-            "length": padded(lengths, 1.0),
-            "speed": padded([m.speed if m is not None else 0.0 for m in motions], 0.0),
-            "target": np.asarray(layout.target),
-            "target_radius": np.asarray(layout.target_radius),
-            "arena": np.asarray((arena.x_min, arena.x_max, arena.y_min, arena.y_max)),
-            "target_scale": np.asarray(math.hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius),
-            "spans": np.asarray((arena.x_max - arena.x_min, arena.y_max - arena.y_min)),
-            "diagonal": np.asarray(math.hypot(arena.x_max - arena.x_min, arena.y_max - arena.y_min)),
-            "sensor_range": np.asarray(layout.sensor_range),
-            "current": np.asarray(current),
-            "range_std": np.asarray(layout.perturbations.range_noise_std),
-            "bearing_std": np.asarray(layout.perturbations.bearing_noise_std),
-            "failure_step": np.asarray(np.inf if failure is None else float(failure.step)),
-            "failure_stuck": np.asarray(failure is not None and failure.kind == "stuck"),
-            "failure_factor": np.asarray(1.0 if failure is None else failure.factor),
-            "vehicle": np.asarray(self.model.initial_state(x, y, psi, current_xy=current)),
-            "positions": padded([o.position for o in obstacles], (_FAR, _FAR)),
-            "velocities": padded([initial_obstacle_velocity(o) for o in obstacles], (0.0, 0.0)),
-        }
+        return _layout_arrays(layout, self.slots, self.model)
 
     def _layout_row(self, layout_seed: int) -> dict[str, np.ndarray]:
         """The row of a layout seed with its packed ``_float`` and ``_bool`` table rows (cached)."""
@@ -228,8 +244,6 @@ class AUVVectorEnv(VectorEnv):
         row = self._rows.get(key)
         if row is None:
             row = self._rows[key] = self._row(self.template.layout_for_seed(key))
-            row["_float"] = np.concatenate([row[name].ravel() for name in self._float_fields])
-            row["_bool"] = np.concatenate([row[name].ravel() for name in self._bool_fields])
         return row
 
     def layout(self, index: int) -> ScenarioSpec:
@@ -416,6 +430,19 @@ class AUVVectorEnv(VectorEnv):
         if not moving.any():
             return
         dt = self.dt
+        if self._move_kernel is not None:
+            self._move_kernel(
+                self.obstacle_positions,
+                self.obstacle_velocities,
+                moving,
+                s["end_a"],
+                s["unit"],
+                s["length"],
+                s["speed"],
+                dt,
+                END_TOLERANCE,
+            )
+            return
         position, velocity = self.obstacle_positions, self.obstacle_velocities
         px, py = position[..., 0], position[..., 1]
         ax, ay = s["end_a"][..., 0], s["end_a"][..., 1]

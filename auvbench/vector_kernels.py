@@ -1,8 +1,9 @@
 """The batched env's events, reward and observation as one loop over the sub-envs, for numba (issue 8).
 
-:func:`post_step` is plain Python over arrays and ``math`` so that ``numba.njit`` compiles it (through
-:func:`auvbench.accel.compiled_post_step`); it does per sub-env what ``World._events``, ``reward.reward_terms``
-and the ``et``/``oracle`` observations do (SPEC §3-§4, Eq. 1-16), with the same scalar arithmetic. The
+:func:`post_step` and :func:`move_obstacles` are plain Python over arrays and ``math`` so that ``numba.njit``
+compiles them (through :func:`auvbench.accel.compiled_vector_kernels`); they do per sub-env what
+``World._events``, ``reward.reward_terms``, the ``et``/``oracle`` observations (SPEC §3-§4, Eq. 1-16) and the
+scripted obstacle motion of ``world.py`` do, with the same scalar arithmetic. The
 numpy methods of :class:`~auvbench.vector_env.AUVVectorEnv` are the reference and the fallback without numba;
 ``tests/test_vector_env.py`` checks both against the single env.
 """
@@ -163,3 +164,42 @@ def post_step(
                 observations[i, 4 + 2 * s] = clip(keys[best, 0])
                 observations[i, 5 + 2 * s] = clip(keys[best, 1])
                 keys[best, 0] = np.inf
+
+
+def move_obstacles(
+    positions: np.ndarray,  # (N, K, 2) m, updated
+    velocities: np.ndarray,  # (N, K, 2) m/s, updated
+    moving: np.ndarray,  # (N, K)
+    end_a: np.ndarray,  # (N, K, 2) m
+    unit: np.ndarray,  # (N, K, 2) unit vector from end a to end b
+    length: np.ndarray,  # (N, K) segment length, m
+    speed: np.ndarray,  # (N, K) m/s
+    dt: float,
+    end_tolerance: float,
+) -> None:
+    """``world.scripted_obstacle_velocity`` and ``World.move_obstacles`` for every moving obstacle."""
+    n_envs, n_slots = moving.shape
+    for i in range(n_envs):
+        for j in range(n_slots):
+            if not moving[i, j]:
+                continue
+            px = positions[i, j, 0]
+            py = positions[i, j, 1]
+            ax = end_a[i, j, 0]
+            ay = end_a[i, j, 1]
+            ux = unit[i, j, 0]
+            uy = unit[i, j, 1]
+            along = (px - ax) * ux + (py - ay) * uy
+            if along >= length[i, j] - end_tolerance:
+                direction = -1.0
+            elif along <= end_tolerance:
+                direction = 1.0
+            else:
+                direction = 1.0 if velocities[i, j, 0] * ux + velocities[i, j, 1] * uy > 0.0 else -1.0
+            travelled = min(max(along + direction * speed[i, j] * dt, 0.0), length[i, j])
+            vx = (ax + travelled * ux - px) / dt
+            vy = (ay + travelled * uy - py) / dt
+            velocities[i, j, 0] = vx
+            velocities[i, j, 1] = vy
+            positions[i, j, 0] = px + vx * dt
+            positions[i, j, 1] = py + vy * dt

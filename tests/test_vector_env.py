@@ -18,10 +18,10 @@ TOLERANCE = 1e-9
 
 @pytest.fixture(params=["compiled", "numpy"])
 def post_step_path(request, monkeypatch):
-    """Run a test through the fused numba loop and through the numpy fallback."""
+    """Run a test through the compiled loops and through the numpy fallback."""
     if request.param == "numpy":
-        monkeypatch.setattr(vector_env, "compiled_post_step", lambda: None)
-    elif auvbench.accel.compiled_post_step() is None:
+        monkeypatch.setattr(vector_env, "compiled_vector_kernels", lambda: None)
+    elif auvbench.accel.compiled_vector_kernels() is None:
         pytest.skip("numba not available")
     return request.param
 
