@@ -54,7 +54,7 @@ _STATIC_FIELDS = (
     "length", "speed", "target", "target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range",
     "current", "range_std", "bearing_std", "failure_step", "failure_stuck", "failure_factor",
 )  # fmt: skip
-_INITIAL_FIELDS = ("vehicle", "positions", "velocities")
+_TERM_NAMES = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success")  # Eq. 16's order
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
@@ -193,9 +193,9 @@ class AUVVectorEnv(VectorEnv):
         self.obstacle_distances = np.full((n, k), _FAR)
         self.detected = np.zeros((n, k), dtype=bool)
         self.in_unsafe_zone = np.zeros((n, k), dtype=bool)
-        self.collision = np.zeros(n, dtype=bool)
-        self.out_of_bounds = np.zeros(n, dtype=bool)
-        self.success = np.zeros(n, dtype=bool)  # inside the target circle (info's is_success also needs no collision)
+        self._flags = np.zeros((n, 3), dtype=bool)
+        # Inside the target circle is "success" here; info's is_success also needs no collision.
+        self.collision, self.out_of_bounds, self.success = self._flags[:, 0], self._flags[:, 1], self._flags[:, 2]
         self._observations = np.zeros((n, *self.single_observation_space.shape), dtype=np.float32)
         self.min_distances = np.full((n, k), _FAR)
         self.steps = np.zeros(n, dtype=np.int64)
@@ -275,7 +275,8 @@ class AUVVectorEnv(VectorEnv):
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
         self._reset_envs(indices, seeds, layout_seeds)
         self._needs_reset[indices] = False
-        self._observations[indices] = self._observe(indices)
+        if self._post_step is None:
+            self._observations[indices] = self._observe(indices)
         return self._observations.copy(), self._info(np.zeros(self.num_envs, dtype=bool), {})
 
     def _reset_envs(
@@ -301,6 +302,10 @@ class AUVVectorEnv(VectorEnv):
         self._pending[indices] = 0.0
         self._stuck[indices] = np.nan
         self.in_unsafe_zone[indices] = False
+        if self._post_step is not None:  # events and the first observation (into self._observations)
+            self.min_distances[indices] = np.inf
+            self._compiled_post_step(indices, np.zeros((6, self.num_envs)), np.zeros(self.num_envs))
+            return
         self._events(indices)
         self.min_distances[indices] = np.where(self._static["mask"][indices], self.obstacle_distances[indices], np.nan)
 
@@ -321,7 +326,9 @@ class AUVVectorEnv(VectorEnv):
         self._move_obstacles()
         self.steps += 1
         if self._post_step is not None:
-            terms, rewards, self._observations = self._fused_post_step(active)
+            term_rows, rewards = np.zeros((6, self.num_envs)), np.zeros(self.num_envs)
+            self._compiled_post_step(np.flatnonzero(active), term_rows, rewards)
+            terms = dict(zip(_TERM_NAMES, term_rows))
         else:
             entered = self._events(slice(None))
             self.min_distances = np.minimum(self.min_distances, self.obstacle_distances)
@@ -342,33 +349,31 @@ class AUVVectorEnv(VectorEnv):
                 value[indices] = 0.0
         if self._post_step is None:
             self._observations = self._observe(slice(None))
-        elif resetting is not None and resetting.any():
-            self._observations[indices] = self._observe(indices)
         info = self._info(ended, terms)
         if resetting is not None:
             self._needs_reset = ended
         return self._observations.copy(), rewards, terminated, truncated, info
 
-    def _fused_post_step(self, active: np.ndarray) -> tuple[dict[str, np.ndarray], np.ndarray, np.ndarray]:
-        """Events, reward and observation in one compiled loop (:mod:`auvbench.vector_kernels`)."""
+    def _compiled_post_step(self, rows: np.ndarray, terms: np.ndarray, rewards: np.ndarray) -> None:
+        """Events, reward terms and observations of the sub-envs ``rows`` in one compiled loop
+        (:mod:`auvbench.vector_kernels`), drawing their sensor noise first as the single env does."""
         s = self._static
         n = self.num_envs
-        range_noisy = s["range_std"] > 0.0
-        bearing_noisy = s["bearing_std"] > 0.0
+        range_on = np.zeros(n, dtype=bool)
+        bearing_on = np.zeros(n, dtype=bool)
         noise = self._noise_table
-        for j in np.flatnonzero((range_noisy | bearing_noisy) & active):
+        for j in rows[(s["range_std"][rows] > 0.0) | (s["bearing_std"][rows] > 0.0)]:
             count = int(s["mask"][j].sum())
             z = self._noise(int(j), count, with_bearing=True)
-            if range_noisy[j]:
+            range_on[j] = s["range_std"][j] > 0.0
+            bearing_on[j] = s["bearing_std"][j] > 0.0
+            if range_on[j]:
                 noise[j, :count, 0] = s["range_std"][j] * z[:, 0]
-            if bearing_noisy[j]:
+            if bearing_on[j]:
                 noise[j, :count, 1] = s["bearing_std"][j] * z[:, -1]
-        flags = np.empty((n, 3), dtype=bool)
-        terms = np.empty((6, n))
-        rewards = np.empty(n)
-        observations = np.empty((n, *self.single_observation_space.shape), dtype=np.float32)
         oracle = isinstance(self.observation_type, OracleObservation)
         self._post_step(
+            rows,
             self.vehicle,
             self.obstacle_positions,
             s["mask"],
@@ -383,8 +388,8 @@ class AUVVectorEnv(VectorEnv):
             s["diagonal"] if oracle else s["sensor_range"],
             s["sensor_range"],
             noise,
-            range_noisy & active,
-            bearing_noisy & active,
+            range_on,
+            bearing_on,
             self._coefficients,
             self.reward_config.unsafe_penalty_mode == "once",
             oracle,
@@ -392,15 +397,12 @@ class AUVVectorEnv(VectorEnv):
             self.min_distances,
             self.obstacle_distances,
             self.detected,
-            flags,
+            self._flags,
             terms,
             rewards,
-            observations,
+            self._observations,
             np.empty((self.slots, 2)),
         )
-        self.collision, self.out_of_bounds, self.success = flags[:, 0], flags[:, 1], flags[:, 2]
-        names = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success")
-        return dict(zip(names, terms)), rewards, observations
 
     def _applied_commands(self, commands: np.ndarray) -> np.ndarray:
         """``World.applied_rudder_command`` over the batch: the action delay, then the rudder failure."""

@@ -28,6 +28,7 @@ def clip(value: float) -> float:
 
 
 def post_step(
+    rows: np.ndarray,  # indices of the sub-envs to update
     vehicle: np.ndarray,  # (N, 7) state after the step
     positions: np.ndarray,  # (N, K, 2) obstacle centres, m
     mask: np.ndarray,  # (N, K) real obstacle slots
@@ -48,7 +49,7 @@ def post_step(
     charge_once: bool,  # unsafe_penalty_mode == "once"
     oracle: bool,  # oracle observation (every obstacle visible) instead of et
     in_unsafe: np.ndarray,  # (N, K) in: E_r of the last step; out: this step's
-    min_distances: np.ndarray,  # (N, K) running minimum, updated
+    min_distances: np.ndarray,  # (N, K) running minimum, updated (set +inf first to start it)
     distances: np.ndarray,  # (N, K) out: centre distances (NaN in padded slots)
     detected: np.ndarray,  # (N, K) out: E_d with the true distance (Eq. 5)
     flags: np.ndarray,  # (N, 3) out: collision, out_of_bounds, success (inside the target circle)
@@ -57,10 +58,10 @@ def post_step(
     observations: np.ndarray,  # (N, 4 + 2 slots) float32 out
     keys: np.ndarray,  # (K, 2) scratch
 ) -> None:
-    n_envs, n_slots = mask.shape
+    n_slots = mask.shape[1]
     slots = (observations.shape[1] - 4) // 2
     k_t, k_o1, k_o2 = coefficients[0], coefficients[1], coefficients[2]
-    for i in range(n_envs):
+    for i in rows:
         x = vehicle[i, 0]
         y = vehicle[i, 1]
         psi = vehicle[i, 2]
@@ -75,6 +76,7 @@ def post_step(
         for j in range(n_slots):
             if not mask[i, j]:
                 distances[i, j] = np.nan
+                min_distances[i, j] = np.nan
                 detected[i, j] = False
                 in_unsafe[i, j] = False
                 continue
