@@ -1,9 +1,10 @@
 """Optional numba acceleration of the dynamics hot path (extra ``auvbench[fast]``; SPEC §2's RK4 kernels).
 
 The scalar kernels of :mod:`auvbench.dynamics` are plain ``math`` over floats and tuples, so ``numba.njit``
-compiles them unchanged. This module compiles copies of them (the originals stay pure Python), plus a loop
-that steps a whole batch, and hands them to the single env (:func:`accelerate`) and to the batched env
-(:func:`batch_stepper`). Nothing here runs at ``import auvbench``: numba is imported on the first call.
+compiles them unchanged. This module compiles copies of them (the originals stay pure Python), the batched
+env's loops of :mod:`auvbench.vector_kernels`, and hands them to the single env (:func:`accelerate`) and to
+the batched env (:func:`batch_stepper`, :func:`compiled_vector_kernels`). Nothing here runs at
+``import auvbench``: numba is imported on the first call.
 
 * Same numbers: the compiled kernels use the same libm calls in the same order, so they return exactly the
   pure-Python floats. :func:`_compiled` checks that on reference inputs before a compiled kernel is used
@@ -17,6 +18,7 @@ that steps a whole batch, and hands them to the single env (:func:`accelerate`) 
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import types
 import warnings
@@ -28,6 +30,7 @@ import numpy as np
 
 from auvbench.dynamics import VehicleModel, nomoto, remus100
 from auvbench.dynamics import state as state_module
+from auvbench.dynamics.state import wrap_angle_array
 
 ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
 
@@ -190,11 +193,30 @@ def accelerate(model: VehicleModel) -> VehicleModel:
     return dataclasses.replace(model, _kernel=compiled[0], _coefficients=tuple(model._coefficients))
 
 
+@cache
+def _compiled_substep() -> Callable[..., None] | None:
+    """:func:`auvbench.vector_kernels.remus100_substep` compiled by numba (its helpers inlined), or None."""
+    if not numba_available():
+        return None
+    import numba
+
+    from auvbench import vector_kernels
+
+    module_globals = dict(vars(vector_kernels))
+    for name in ("exp_neg", "rotate", "remus100_derivatives"):
+        function = getattr(vector_kernels, name)
+        module_globals[name] = numba.njit(inline="always", error_model="numpy")(_clone(function, module_globals, name))
+    substep = vector_kernels.remus100_substep
+    return numba.njit(cache=True, error_model="numpy")(_clone(substep, module_globals, "remus100_substep"))
+
+
 def batch_stepper(model: VehicleModel) -> BatchStepper:
     """``step(states (N, 7), commands (N,) rad, currents (N, 2), dt, substeps) -> (N, 7)``.
 
-    With numba: the compiled scalar kernel in a loop, giving exactly the single env's numbers. Without:
-    the model's numpy ``step_batch`` (equal to the scalar kernel to about 1e-15 per step).
+    With numba, ``remus100`` runs :func:`auvbench.vector_kernels.remus100_substep` (vectorised over the batch,
+    equal to the scalar kernel to about 1e-14; rows outside its polynomials' ranges are stepped again with the
+    compiled scalar kernel) and ``nomoto`` the compiled scalar kernel in a loop (the same floats). Without
+    numba: the model's numpy ``step_batch`` (equal to the scalar kernel to about 1e-15 per step).
     """
     compiled = _compiled(model.name)
     params = model.params
@@ -208,12 +230,39 @@ def batch_stepper(model: VehicleModel) -> BatchStepper:
     coefficients = tuple(model._coefficients)
     delta_max, t_delta = params.delta_max, params.t_delta
 
-    def numba_step(states: np.ndarray, commands: np.ndarray, currents: np.ndarray, dt: float, substeps: int):
+    def scalar_step(states: np.ndarray, commands: np.ndarray, currents: np.ndarray, dt: float, substeps: int):
         out = np.empty_like(states)
         step_all(states, commands, currents, float(dt), int(substeps), delta_max, t_delta, coefficients, out)
         return out
 
-    return numba_step
+    substep = _compiled_substep() if model.name == remus100.NAME else None
+    if substep is None:
+        return scalar_step
+    from auvbench.vector_kernels import STATE_ROWS
+
+    def simd_step(states: np.ndarray, commands: np.ndarray, currents: np.ndarray, dt: float, substeps: int):
+        if np.isnan(commands).any():
+            raise ValueError("rudder commands contain NaN")
+        n = len(states)
+        state = np.empty((STATE_ROWS, n))
+        state[:7] = states.T
+        state[7] = np.cos(states[:, 2])
+        state[8] = np.sin(states[:, 2])
+        state[9] = np.clip(commands, -delta_max, delta_max)
+        state[10:12] = currents.T
+        state[12] = 0.0
+        h = dt / substeps
+        lag_half = math.exp(-0.5 * h / t_delta)
+        for _ in range(substeps):
+            substep(state, n, h, lag_half, lag_half * lag_half, coefficients)
+        out = np.ascontiguousarray(state[:7].T)
+        out[:, 2] = wrap_angle_array(out[:, 2])
+        flagged = np.flatnonzero(state[12] > 0.0)
+        if len(flagged):
+            out[flagged] = scalar_step(states[flagged], commands[flagged], currents[flagged], dt, substeps)
+        return out
+
+    return simd_step
 
 
 __all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "compiled_vector_kernels", "numba_available"]

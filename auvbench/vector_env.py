@@ -12,10 +12,11 @@ the same trajectories to 1e-9 for the same seeds and actions (``tests/test_vecto
 * Autoreset: gymnasium 1.x's next-step mode (default): the step after an episode ends resets that sub-env
   (its action is ignored; reward 0, not terminated, not truncated, the reset's observation). ``autoreset_mode=
   "Disabled"`` leaves finished sub-envs running until ``reset(options={"reset_mask": mask})``.
-* Compute: with numba (``auvbench[fast]``) the dynamics are the single env's compiled scalar kernel in a loop
-  (the same floats) and events, reward and the et/oracle observation one compiled loop
-  (:mod:`auvbench.vector_kernels`); without numba (or for the sonar), numpy over ``(num_envs,
-  max_obstacles)`` arrays, and the model's numpy ``step_batch``. Layouts with fewer obstacles are padded with
+* Compute: with numba (``auvbench[fast]``) the dynamics run compiled over the batch (``remus100`` vectorised,
+  to about 1e-14 of the scalar kernel; ``nomoto`` the scalar kernel, the same floats; see
+  :func:`auvbench.accel.batch_stepper`) and events, reward, obstacle motion and the et/oracle observation in
+  compiled loops (:mod:`auvbench.vector_kernels`); without numba (or for the sonar), numpy over ``(num_envs,
+  max_obstacles)`` arrays and the model's numpy ``step_batch``. Layouts with fewer obstacles are padded with
   masked slots.
 * ``info`` holds arrays: ``is_success``, ``collision``, ``out_of_bounds``, ``unsafe``, ``layout_seed`` and the
   ``reward_terms`` by name, every step; ``min_distance`` and ``min_clearance`` (NaN in padded slots) with their

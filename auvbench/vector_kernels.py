@@ -205,3 +205,160 @@ def move_obstacles(
             velocities[i, j, 1] = vy
             positions[i, j, 0] = px + vx * dt
             positions[i, j, 1] = py + vy * dt
+
+
+# remus100 RK4 over the batch, shaped for SIMD ------------------------------------------------------------------
+# The compiled scalar kernel spends about 0.7 µs per env-step in 20 derivative evaluations, latency-bound on
+# libm's exp, sin and cos. :func:`remus100_substep` runs one RK4 substep over the whole batch held in one
+# (STATE_ROWS, N) array with only arithmetic inside (exp by argument scaling and squaring, the stage headings by
+# rotating (cos psi, sin psi) through the small angle h r, both with Taylor polynomials), which LLVM vectorises.
+# It agrees with the scalar kernel to about 1e-14; rows that leave the polynomials' ranges are flagged (row 12)
+# and stepped again with the scalar kernel by the caller.
+
+STATE_ROWS = 13  # x, y, psi, u, v, r, delta, cos psi, sin psi, saturated command, current x, current y, flag
+MAX_SPEED_SQ = 4.0  # (m/s)^2 over ground beyond which a row is flagged (keeps k U_r <= 8 for exp_neg)
+MAX_CURRENT_SQ = 0.25  # (m/s)^2
+MAX_ROTATION = 0.5  # rad per stage within which the rotation polynomials are exact to 1e-16
+
+
+def exp_neg(x: float) -> float:
+    """``exp(-x)`` for 0 <= x <= 8 as ``exp(-x / 32) ** 32``, Taylor to degree 13 (about 1e-15 relative)."""
+    y = -x * (1.0 / 32.0)
+    p = 1.0 / 6227020800.0
+    p = p * y + 1.0 / 479001600.0
+    p = p * y + 1.0 / 39916800.0
+    p = p * y + 1.0 / 3628800.0
+    p = p * y + 1.0 / 362880.0
+    p = p * y + 1.0 / 40320.0
+    p = p * y + 1.0 / 5040.0
+    p = p * y + 1.0 / 720.0
+    p = p * y + 1.0 / 120.0
+    p = p * y + 1.0 / 24.0
+    p = p * y + 1.0 / 6.0
+    p = p * y + 0.5
+    p = p * y + 1.0
+    p = p * y + 1.0
+    p = p * p
+    p = p * p
+    p = p * p
+    p = p * p
+    return p * p
+
+
+def rotate(cos_a: float, sin_a: float, d: float) -> tuple[float, float]:
+    """``(cos(a + d), sin(a + d))`` from ``cos a`` and ``sin a``, for |d| <= 0.5 (Taylor to d^15 and d^14)."""
+    d2 = d * d
+    s = -1.0 / 1307674368000.0
+    s = s * d2 + 1.0 / 6227020800.0
+    s = s * d2 - 1.0 / 39916800.0
+    s = s * d2 + 1.0 / 362880.0
+    s = s * d2 - 1.0 / 5040.0
+    s = s * d2 + 1.0 / 120.0
+    s = s * d2 - 1.0 / 6.0
+    s = (s * d2 + 1.0) * d
+    c = -1.0 / 87178291200.0
+    c = c * d2 + 1.0 / 479001600.0
+    c = c * d2 - 1.0 / 3628800.0
+    c = c * d2 + 1.0 / 40320.0
+    c = c * d2 - 1.0 / 720.0
+    c = c * d2 + 1.0 / 24.0
+    c = c * d2 - 0.5
+    c = c * d2 + 1.0
+    return cos_a * c - sin_a * s, sin_a * c + cos_a * s
+
+
+def remus100_derivatives(
+    cos_psi: float, sin_psi: float, u: float, v: float, r: float, delta: float, current_x: float, current_y: float,
+    c: tuple,
+) -> tuple[float, float, float, float, float]:  # fmt: skip
+    """``remus100.derivatives`` (x', y', u', v', r'; psi' = r) without branches or libm calls but sqrt."""
+    (
+        inv_m11, inv_m22, inv_m66, m11, m22, thrust, hull_drag, rudder_lift, rudder_x, crossflow, h, h3, d11, d22,
+        d66, damping_decay, fade_yaw,
+    ) = c  # fmt: skip
+    u_c = current_x * cos_psi + current_y * sin_psi
+    v_c = -current_x * sin_psi + current_y * cos_psi
+    u_r = u - u_c
+    v_r = v - v_c
+    speed_sq = u_r * u_r + v_r * v_r
+    fade = exp_neg(damping_decay * math.sqrt(speed_sq))
+    # remus100.crossflow_integrals with both branches computed and one selected.
+    one_sign = abs(v_r) >= abs(r) * h
+    sign_v = -1.0 if v_r < 0.0 else 1.0
+    inv_r = 1.0 / (1.0 if one_sign else r)
+    a = v_r + r * h
+    b = v_r - r * h
+    f_diff = (a * a * abs(a) - b * b * abs(b)) / 3.0
+    g_diff = (a * a * a * abs(a) - b * b * b * abs(b)) / 4.0
+    i_y = sign_v * (2.0 * h * v_r * v_r + (2.0 / 3.0) * h3 * r * r) if one_sign else f_diff * inv_r
+    i_n = sign_v * ((4.0 / 3.0) * h3 * v_r * r) if one_sign else (g_diff - v_r * f_diff) * inv_r * inv_r
+    rudder_y = -rudder_lift * speed_sq * delta
+    signed_speed_sq = speed_sq if u_r >= 0.0 else -speed_sq  # copysign(speed_sq, u_r)
+    surge = (
+        thrust
+        - hull_drag * signed_speed_sq
+        - rudder_lift * speed_sq * delta * delta
+        - d11 * fade * u_r
+        + m22 * v_r * r
+    )
+    sway = rudder_y - crossflow * i_y - d22 * fade * v_r - m11 * u_r * r
+    yaw = rudder_x * rudder_y - crossflow * i_n - d66 * (1.0 + fade_yaw * (fade - 1.0)) * r
+    return (
+        u * cos_psi - v * sin_psi,
+        u * sin_psi + v * cos_psi,
+        surge * inv_m11 + r * v_c,
+        sway * inv_m22 - r * u_c,
+        yaw * inv_m66,
+    )
+
+
+def remus100_substep(state: np.ndarray, n: int, h: float, lag_half: float, lag_full: float, c: tuple) -> None:
+    """One RK4 substep of ``remus100.step_kernel`` for the ``n`` columns of ``state`` (rows: ``STATE_ROWS``)."""
+    half_h = 0.5 * h
+    sixth_h = h / 6.0
+    for i in range(n):
+        u = state[3, i]
+        v = state[4, i]
+        r = state[5, i]
+        delta = state[6, i]
+        cos_psi = state[7, i]
+        sin_psi = state[8, i]
+        d_c = state[9, i]
+        cx = state[10, i]
+        cy = state[11, i]
+        d_mid = d_c + (delta - d_c) * lag_half
+        d_end = d_c + (delta - d_c) * lag_full
+        k1x, k1y, k1u, k1v, k1r = remus100_derivatives(cos_psi, sin_psi, u, v, r, delta, cx, cy, c)
+        k1p = r
+        c2, s2 = rotate(cos_psi, sin_psi, half_h * k1p)
+        k2p = r + half_h * k1r
+        k2x, k2y, k2u, k2v, k2r = remus100_derivatives(
+            c2, s2, u + half_h * k1u, v + half_h * k1v, k2p, d_mid, cx, cy, c
+        )
+        c3, s3 = rotate(cos_psi, sin_psi, half_h * k2p)
+        k3p = r + half_h * k2r
+        k3x, k3y, k3u, k3v, k3r = remus100_derivatives(
+            c3, s3, u + half_h * k2u, v + half_h * k2v, k3p, d_mid, cx, cy, c
+        )
+        c4, s4 = rotate(cos_psi, sin_psi, h * k3p)
+        k4p = r + h * k3r
+        k4x, k4y, k4u, k4v, k4r = remus100_derivatives(c4, s4, u + h * k3u, v + h * k3v, k4p, d_end, cx, cy, c)
+        turn = sixth_h * (k1p + 2.0 * (k2p + k3p) + k4p)
+        cos_next, sin_next = rotate(cos_psi, sin_psi, turn)
+        outside = (
+            (abs(half_h * k2p) > MAX_ROTATION)
+            | (abs(h * k3p) > MAX_ROTATION)
+            | (abs(turn) > MAX_ROTATION)
+            | (u * u + v * v > MAX_SPEED_SQ)
+            | (cx * cx + cy * cy > MAX_CURRENT_SQ)
+        )
+        state[12, i] = state[12, i] + (1.0 if outside else 0.0)
+        state[0, i] = state[0, i] + sixth_h * (k1x + 2.0 * (k2x + k3x) + k4x)
+        state[1, i] = state[1, i] + sixth_h * (k1y + 2.0 * (k2y + k3y) + k4y)
+        state[2, i] = state[2, i] + turn
+        state[3, i] = u + sixth_h * (k1u + 2.0 * (k2u + k3u) + k4u)
+        state[4, i] = v + sixth_h * (k1v + 2.0 * (k2v + k3v) + k4v)
+        state[5, i] = r + sixth_h * (k1r + 2.0 * (k2r + k3r) + k4r)
+        state[6, i] = d_end
+        state[7, i] = cos_next
+        state[8, i] = sin_next

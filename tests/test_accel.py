@@ -32,18 +32,21 @@ def test_compiled_kernel_returns_the_same_floats(name):
 
 
 @pytest.mark.parametrize("name", MODEL_NAMES)
-def test_batch_stepper_returns_the_scalar_floats(name):
+def test_batch_stepper_matches_the_scalar_kernel(name):
     model = get_model(name)
     cases = _random_states(64, seed=2)
     states = np.array([c[0] for c in cases])
+    states[:3, 3] = 2.5  # beyond the vectorised kernel's speed range: stepped by the scalar kernel
+    cases = [(VehicleState(*s), c, cu) for s, (_, c, cu) in zip(states, cases)]
     commands = np.array([c[1] for c in cases])
     currents = np.array([c[2] for c in cases])
     stepped = accel.batch_stepper(model)(states, commands, currents, 0.5, 5)
     expected = np.array([model.step(*c) for c in cases])
+    np.testing.assert_allclose(stepped, expected, rtol=0, atol=1e-12)
     if accel.numba_available():
-        np.testing.assert_array_equal(stepped, expected)
-    else:
-        np.testing.assert_allclose(stepped, expected, rtol=0, atol=1e-12)
+        np.testing.assert_array_equal(stepped[:3], expected[:3])  # the compiled scalar kernel: the same floats
+    with pytest.raises(ValueError, match="NaN"):
+        accel.batch_stepper(model)(states, np.full(64, np.nan), currents, 0.5, 5)
 
 
 def test_switch_off_by_environment_variable(monkeypatch):
