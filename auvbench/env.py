@@ -11,7 +11,8 @@ import numpy as np
 
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
-from auvbench.observations import make_observation
+from auvbench.fast_step import fused_step, layout_constants
+from auvbench.observations import EventTriggeredObservation, make_observation
 from auvbench.reward import RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
 from auvbench.world import World
@@ -116,6 +117,7 @@ class AUVEnv(gym.Env):
         self.observation_space = self.observation_type.space()
         self.action_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
         self.world = World(self.layout, self.model)
+        self._fast = self._fast_constants()
         self.layout_seed = 0
         self.trail: list[tuple[float, float]] = []
         self._renderer: Any = None
@@ -142,6 +144,7 @@ class AUVEnv(gym.Env):
                 self.layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
             self.layout = self.layout_for_seed(self.layout_seed)
         self.world = World(self.layout, self.model)
+        self._fast = self._fast_constants()
         self.trail = [(self.world.vehicle.x, self.world.vehicle.y)]
         info = self._info({})
         if self.render_mode == "human":
@@ -149,20 +152,37 @@ class AUVEnv(gym.Env):
         return self.observation_type.observe(self.world, self.np_random), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        command = rudder_fraction(action)
-        self.world.step(command * self.model.delta_max)
+        command = rudder_fraction(action) * self.model.delta_max
+        if self._fast is not None:
+            obs, reward, terminated, info = fused_step(
+                self.world, command, self._fast, self.reward_config, self.observation_type.slots, self.layout_seed
+            )
+        else:
+            obs, reward, terminated, info = self._reference_step(command)
+        world = self.world
+        self.trail.append((world.vehicle.x, world.vehicle.y))
+        if terminated or world.steps >= self.layout.max_episode_steps:
+            info["min_distance"] = list(world.min_distances)
+            info["min_clearance"] = world.min_clearances
+        if self.render_mode == "human":
+            self.render()
+        return obs, reward, terminated, False, info
+
+    def _reference_step(self, command_rad: float) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
+        """The step from the world, reward, observation and info modules; :mod:`auvbench.fast_step` fuses it."""
+        self.world.step(command_rad)
         events = self.world.events
         terms = reward_terms(self.reward_config, self.world)
         terminated = events.collision or events.success or events.out_of_bounds
-        self.trail.append((self.world.vehicle.x, self.world.vehicle.y))
         info = self._info(terms)
-        if terminated or self.world.steps >= self.layout.max_episode_steps:
-            info["min_distance"] = list(self.world.min_distances)
-            info["min_clearance"] = self.world.min_clearances
-        if self.render_mode == "human":
-            self.render()
         obs = self.observation_type.observe(self.world, self.np_random)
-        return obs, total_reward(terms), terminated, False, info
+        return obs, total_reward(terms), terminated, info
+
+    def _fast_constants(self) -> Any:
+        """The fused step's constants for the current layout, or None where the reference step runs."""
+        if not isinstance(self.observation_type, EventTriggeredObservation):
+            return None
+        return layout_constants(self.layout)
 
     def _info(self, terms: dict[str, float]) -> dict[str, Any]:
         return step_info(self.world, terms, self.layout_seed)
