@@ -18,6 +18,7 @@ the batched env (:func:`batch_stepper`, :func:`compiled_vector_kernels`). Nothin
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import math
 import os
 import types
@@ -91,6 +92,15 @@ def _step_all(
         out[i, 4] = v
         out[i, 5] = r
         out[i, 6] = delta
+
+
+def _step_bound(x: float, y: float, psi: float, u: float, v: float, r: float, delta: float, command: float,
+                current_x: float, current_y: float) -> tuple:  # fmt: skip
+    """``step_kernel`` with dt, substeps, rudder limits and coefficients bound as constants (see
+    :func:`bound_kernel`): numba unboxes 10 floats much faster than 14 arguments and a 17-tuple."""
+    return step_kernel(  # noqa: F821 - bound by bound_kernel
+        x, y, psi, u, v, r, delta, command, current_x, current_y, DT, SUBSTEPS, DELTA_MAX, T_DELTA, COEFFICIENTS  # noqa: F821
+    )
 
 
 def _clone(function: Any, module_globals: dict[str, Any], qualname: str) -> types.FunctionType:
@@ -182,6 +192,39 @@ def compiled_vector_kernels() -> dict[str, Callable[..., None]] | None:
         function = getattr(vector_kernels, name)
         module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
     return {name: module_globals[name] for name in ("post_step", "move_obstacles")}
+
+
+@cache
+def bound_kernel(model: VehicleModel, dt: float, substeps: int) -> Callable[..., tuple]:
+    """``kernel(x, y, psi, u, v, r, delta, command_rad, current_x, current_y) -> state tuple``: the model's step
+    kernel for ``dt`` and ``substeps``; with numba compiled with those constants bound (the same floats, checked
+    like the kernel itself; about 0.4 µs less per call than the general kernel)."""
+    params = model.params
+    constants = (float(dt), int(substeps), params.delta_max, params.t_delta, tuple(model._coefficients))
+    compiled = _compiled(model.name)
+    if compiled is None:
+
+        def python_kernel(*state_command_current: float) -> tuple:
+            return model._kernel(*state_command_current, *constants)
+
+        return python_kernel
+    import numba
+
+    digest = hashlib.sha1(repr(constants).encode()).hexdigest()[:16]
+    bound_globals = dict(globals(), step_kernel=compiled[0])
+    bound_globals.update(zip(("DT", "SUBSTEPS", "DELTA_MAX", "T_DELTA", "COEFFICIENTS"), constants))
+    reference = _HOT_PATHS[model.name][0].step_kernel
+    cases = [case[:10] for case in _reference_cases(model)]
+    for use_cache in (True, False):
+        kernel = numba.njit(cache=use_cache)(_clone(_step_bound, bound_globals, f"_step_bound_{model.name}_{digest}"))
+        if all(kernel(*case) == reference(*case, *constants) for case in cases):
+            return kernel
+    general = compiled[0]
+
+    def general_kernel(*state_command_current: float) -> tuple:
+        return general(*state_command_current, *constants)
+
+    return general_kernel
 
 
 def accelerate(model: VehicleModel) -> VehicleModel:

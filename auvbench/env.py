@@ -11,7 +11,7 @@ import numpy as np
 
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
-from auvbench.fast_step import fused_step, layout_constants
+from auvbench.fast_step import fused_step, layout_constants, reward_constants
 from auvbench.observations import EventTriggeredObservation, make_observation
 from auvbench.reward import RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
@@ -105,7 +105,9 @@ class AUVEnv(gym.Env):
         self.scenario = scenario if isinstance(scenario, Scenario) else get(scenario)
         self.render_mode = render_mode
         self.model: VehicleModel = accelerate(get_model(dynamics))
+        self._delta_max = self.model.delta_max
         self.reward_config = RewardConfig.from_any({**(reward_coefficients or {}), "mode": reward})
+        self._reward_constants = reward_constants(self.reward_config)
         self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
         self.layout = self.layout_for_seed(0)
         max_obstacles = (
@@ -152,15 +154,15 @@ class AUVEnv(gym.Env):
         return self.observation_type.observe(self.world, self.np_random), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
-        command = rudder_fraction(action) * self.model.delta_max
+        command = rudder_fraction(action) * self._delta_max
         if self._fast is not None:
             obs, reward, terminated, info = fused_step(
-                self.world, command, self._fast, self.reward_config, self.observation_type.slots, self.layout_seed
+                self.world, command, self._fast, self._reward_constants, self.observation_type.slots, self.layout_seed
             )
         else:
             obs, reward, terminated, info = self._reference_step(command)
         world = self.world
-        self.trail.append((world.vehicle.x, world.vehicle.y))
+        self.trail.append(info["position"])
         if terminated or world.steps >= self.layout.max_episode_steps:
             info["min_distance"] = list(world.min_distances)
             info["min_clearance"] = world.min_clearances
@@ -182,7 +184,7 @@ class AUVEnv(gym.Env):
         """The fused step's constants for the current layout, or None where the reference step runs."""
         if not isinstance(self.observation_type, EventTriggeredObservation):
             return None
-        return layout_constants(self.layout)
+        return layout_constants(self.layout, self.model)
 
     def _info(self, terms: dict[str, float]) -> dict[str, Any]:
         return step_info(self.world, terms, self.layout_seed)

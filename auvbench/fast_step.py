@@ -12,11 +12,14 @@ multi-agent view); ``tests/test_fast_step.py`` checks the fused step against the
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, NamedTuple
 
 import numpy as np
 
 from auvbench import perception as pc
+from auvbench.accel import bound_kernel
+from auvbench.dynamics import VehicleModel, VehicleState
 from auvbench.observations import UNDETECTED_SLOT
 from auvbench.reward import RewardConfig
 from auvbench.scenarios import ScenarioSpec
@@ -39,9 +42,10 @@ class LayoutConstants(NamedTuple):
     substeps: int
     all_static: bool
     plain_rudder: bool  # no action delay and no rudder failure: the command is applied as given
+    kernel: Callable[..., tuple]  # the model's step kernel for dt and substeps (auvbench.accel.bound_kernel)
 
 
-def layout_constants(layout: ScenarioSpec) -> LayoutConstants | None:
+def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstants | None:
     """The constants of ``layout``, or None if the fused step does not apply (sensor noise draws random numbers
     in the observation, which the reference path handles)."""
     perturbations = layout.perturbations
@@ -64,47 +68,63 @@ def layout_constants(layout: ScenarioSpec) -> LayoutConstants | None:
         substeps=layout.substeps,
         all_static=all(o.motion is None for o in layout.obstacles),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
+        kernel=bound_kernel(model, layout.dt, layout.substeps),
+    )
+
+
+def reward_constants(config: RewardConfig) -> tuple[float, float, float, bool, float, float, float, float]:
+    """(k_t, k_o1, effective k_o2, charge unsafe once, unsafe, collision, out-of-bounds penalties, success bonus)."""
+    return (
+        config.k_t,
+        config.k_o1,
+        config.effective_k_o2,
+        config.unsafe_penalty_mode == "once",
+        config.unsafe_penalty,
+        config.collision_penalty,
+        config.out_of_bounds_penalty,
+        config.success_bonus,
     )
 
 
 def fused_step(
-    world: World, command_rad: float, constants: LayoutConstants, config: RewardConfig, slots: int, layout_seed: int
+    world: World, command_rad: float, constants: LayoutConstants, rewards: tuple, slots: int, layout_seed: int
 ) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
     """Advance ``world`` one step under the rudder command (rad); returns (observation, reward, terminated,
-    info) as ``AUVEnv.step`` builds them from the reference functions."""
-    # World.step: actuator perturbations, dynamics, scripted obstacle motion, step count.
-    command = command_rad if constants.plain_rudder else world.applied_rudder_command(command_rad)
-    vehicle = world.vehicle = world.model.step(
-        world.vehicle, command, world.current_velocity, constants.dt, constants.substeps
-    )
-    if not constants.all_static:
+    info) as ``AUVEnv.step`` builds them from the reference functions. ``rewards`` is :func:`reward_constants`."""
+    (
+        obstacles, (tx, ty), target_radius, (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
+        sensor_range, _, _, all_static, plain_rudder, kernel,
+    ) = constants  # fmt: skip
+    # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
+    command = command_rad if plain_rudder else world.applied_rudder_command(command_rad)
+    current_x, current_y = world.current_velocity
+    vehicle = world.vehicle = VehicleState._make(kernel(*world.vehicle, command, current_x, current_y))
+    if not all_static:
         world.move_obstacles(world.scripted_velocities())
     world.steps += 1
     x, y, psi = vehicle[0], vehicle[1], vehicle[2]
-    tx, ty = constants.target
-    sensor_range = constants.sensor_range
     hypot, atan2 = math.hypot, math.atan2
     cos_psi, sin_psi = math.cos(psi), math.sin(psi)
-    previous_unsafe = world.events.unsafe
+    positions = world.obstacle_positions
     distances: list[float] = []
     unsafe: list[bool] = []
     detected: list[bool] = []
     slot_values: list[tuple[float, float]] = []
     collision = entered = False
     nearest = None
-    for j, ((px, py), (radius, collision_radius, unsafe_radius, reach)) in enumerate(
-        zip(world.obstacle_positions, constants.obstacles)
+    for (px, py), (radius, collision_radius, unsafe_radius, reach), was_unsafe in zip(
+        positions, obstacles, world.events.unsafe
     ):
-        d = hypot(px - x, py - y)  # World._events
+        dx = px - x
+        dy = py - y
+        d = hypot(dx, dy)  # World._events
         is_unsafe = d <= unsafe_radius
         distances.append(d)
         unsafe.append(is_unsafe)
         if d <= collision_radius:
             collision = True
-        if is_unsafe and not previous_unsafe[j]:
+        if is_unsafe and not was_unsafe:
             entered = True
-        dx = px - x
-        dy = py - y
         x_r = cos_psi * dx + sin_psi * dy  # Eq. 1
         y_r = -sin_psi * dx + cos_psi * dy
         alpha = atan2(y_r, x_r)  # Eq. 3
@@ -118,35 +138,34 @@ def fused_step(
         if rho <= reach:
             rho_o = pc.triggered_distance(1.0, rho, radius, sensor_range)  # Eq. 6-9 with E_d = 1
             slot_values.append((rho_o / sensor_range, pc.triggered_bearing(1.0, alpha) / _PI))
-    x_min, x_max, y_min, y_max = constants.bounds
     out_of_bounds = not (x_min <= x <= x_max and y_min <= y <= y_max)
     rho_t = hypot(tx - x, ty - y)
-    success = rho_t <= constants.target_radius
+    success = rho_t <= target_radius
     world.events = StepEvents(distances, collision, out_of_bounds, success, unsafe, entered)
     world.min_distances = [min(a, b) for a, b in zip(world.min_distances, distances)]
     # reward.reward_terms (Eq. 10-15).
+    k_t, k_o1, k_o2, charge_once, unsafe_penalty, collision_penalty, out_of_bounds_penalty, success_bonus = rewards
     desired = atan2(ty - y, tx - x)  # Eq. 4
-    r_t = -config.k_t * (rho_t / constants.target_scale + abs(pc.wrap_angle(psi - desired)) / _PI)
+    r_t = -k_t * (rho_t / target_scale + abs(pc.wrap_angle(psi - desired)) / _PI)
     r_o = 0.0
     if nearest is not None:
         surface, alpha, is_unsafe = nearest
-        k_o = config.k_o1 + (1.0 if is_unsafe else 0.0) * config.effective_k_o2
-        r_o = -k_o * ((1.0 - surface / sensor_range) + (1.0 - abs(alpha / _PI)))
+        r_o = -(k_o1 + (1.0 if is_unsafe else 0.0) * k_o2) * ((1.0 - surface / sensor_range) + (1.0 - abs(alpha / _PI)))
     is_success = success and not collision
-    charged = entered if config.unsafe_penalty_mode == "once" else True in unsafe
+    inside = True in unsafe
     terms = {  # reward.event_reward (Eq. 15) for the events
         "target": r_t,
         "obstacle": r_o,
-        "unsafe": config.unsafe_penalty if charged else 0.0,
-        "collision": config.collision_penalty if collision else 0.0,
-        "out_of_bounds": config.out_of_bounds_penalty if out_of_bounds else 0.0,
-        "success": config.success_bonus if is_success else 0.0,
+        "unsafe": unsafe_penalty if (entered if charge_once else inside) else 0.0,
+        "collision": collision_penalty if collision else 0.0,
+        "out_of_bounds": out_of_bounds_penalty if out_of_bounds else 0.0,
+        "success": success_bonus if is_success else 0.0,
     }
     # EventTriggeredObservation.observe: header (Eq. 4) and the nearest detected slots, clipped to [-1, 1].
     if len(slot_values) > 1:
         slot_values.sort()
-    dx_bar = (tx - x) / constants.spans[0]
-    dy_bar = (ty - y) / constants.spans[1]
+    dx_bar = (tx - x) / x_span
+    dy_bar = (ty - y) / y_span
     values = [
         psi / _PI,
         desired / _PI,
@@ -157,21 +176,20 @@ def fused_step(
         values.append(-1.0 if rho_bar < -1.0 else 1.0 if rho_bar > 1.0 else rho_bar)
         values.append(-1.0 if alpha_bar < -1.0 else 1.0 if alpha_bar > 1.0 else alpha_bar)
     values.extend(UNDETECTED_SLOT * (slots - len(slot_values)))
-    observation = np.array(values, dtype=np.float32)
     info = {  # env.step_info
         "position": (x, y),
         "heading": psi,
         "speed": hypot(vehicle[3], vehicle[4]),
         "rudder": vehicle[6],
-        "obstacle_positions": list(world.obstacle_positions),
+        "obstacle_positions": list(positions),
         "obstacle_distances": list(distances),
         "detected": detected,
         "in_unsafe_zone": list(unsafe),
         "is_success": is_success,
         "collision": collision,
         "out_of_bounds": out_of_bounds,
-        "unsafe": True in unsafe,
+        "unsafe": inside,
         "reward_terms": terms,
         "layout_seed": layout_seed,
     }
-    return observation, sum(terms.values()), collision or success or out_of_bounds, info
+    return np.array(values, dtype=np.float32), sum(terms.values()), collision or success or out_of_bounds, info
