@@ -52,3 +52,11 @@ def test_batch_stepper_matches_the_scalar_kernel(name):
 def test_switch_off_by_environment_variable(monkeypatch):
     monkeypatch.setenv(accel.ENV_SWITCH, "0")
     assert not accel.numba_available()
+
+
+@pytest.mark.parametrize("name", MODEL_NAMES)
+def test_bound_kernel_returns_the_same_floats(name):
+    model = get_model(name)
+    kernel = accel.bound_kernel(accel.accelerate(model), 0.5, 5)
+    for state, command, current in _random_states(100, seed=3):
+        assert VehicleState._make(kernel(*state, command, *current)) == model.step(state, command, current, 0.5, 5)
