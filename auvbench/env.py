@@ -157,7 +157,13 @@ class AUVEnv(gym.Env):
         command = rudder_fraction(action) * self._delta_max
         if self._fast is not None:
             obs, reward, terminated, info = fused_step(
-                self.world, command, self._fast, self._reward_constants, self.observation_type.slots, self.layout_seed
+                self.world,
+                command,
+                self._fast,
+                self._reward_constants,
+                self.observation_type.slots,
+                self.layout_seed,
+                self.np_random,
             )
         else:
             obs, reward, terminated, info = self._reference_step(command)

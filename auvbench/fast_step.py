@@ -5,8 +5,8 @@ Pendulum's).
 ``EventTriggeredObservation.observe`` and ``env.step_info`` compute one after the other (SPEC §2-§4,
 Eq. 1-16): the same floats in the same order, with one loop over the obstacles, the heading's cos and sin and
 the desired heading computed once, and the per-layout constants of :class:`LayoutConstants` computed at reset.
-Those functions stay the reference (and serve the other observation types, the sensor noise and the
-multi-agent view); ``tests/test_fast_step.py`` checks the fused step against them on every registered id.
+Those functions stay the reference (and serve the other observation types and the multi-agent view);
+``tests/test_fast_step.py`` checks the fused step against them on every registered id.
 """
 
 from __future__ import annotations
@@ -42,15 +42,14 @@ class LayoutConstants(NamedTuple):
     substeps: int
     all_static: bool
     plain_rudder: bool  # no action delay and no rudder failure: the command is applied as given
+    range_noise_std: float  # m, on the measured distance (observation only)
+    bearing_noise_std: float  # rad, on the measured bearing (observation only)
     kernel: Callable[..., tuple]  # the model's step kernel for dt and substeps (auvbench.accel.bound_kernel)
 
 
-def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstants | None:
-    """The constants of ``layout``, or None if the fused step does not apply (sensor noise draws random numbers
-    in the observation, which the reference path handles)."""
+def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstants:
+    """The constants of ``layout`` for a model."""
     perturbations = layout.perturbations
-    if perturbations.range_noise_std or perturbations.bearing_noise_std:
-        return None
     arena = layout.arena
     sensor_range = layout.sensor_range
     return LayoutConstants(
@@ -68,6 +67,8 @@ def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstan
         substeps=layout.substeps,
         all_static=all(o.motion is None for o in layout.obstacles),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
+        range_noise_std=perturbations.range_noise_std,
+        bearing_noise_std=perturbations.bearing_noise_std,
         kernel=bound_kernel(model, layout.dt, layout.substeps),
     )
 
@@ -87,13 +88,20 @@ def reward_constants(config: RewardConfig) -> tuple[float, float, float, bool, f
 
 
 def fused_step(
-    world: World, command_rad: float, constants: LayoutConstants, rewards: tuple, slots: int, layout_seed: int
+    world: World,
+    command_rad: float,
+    constants: LayoutConstants,
+    rewards: tuple,
+    slots: int,
+    layout_seed: int,
+    rng: np.random.Generator,
 ) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
     """Advance ``world`` one step under the rudder command (rad); returns (observation, reward, terminated,
-    info) as ``AUVEnv.step`` builds them from the reference functions. ``rewards`` is :func:`reward_constants`."""
+    info) as ``AUVEnv.step`` builds them from the reference functions. ``rewards`` is :func:`reward_constants`;
+    ``rng`` draws the sensor noise (per obstacle: range, then bearing), as ``observations.measured_obstacles``."""
     (
         obstacles, (tx, ty), target_radius, (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
-        sensor_range, _, _, all_static, plain_rudder, kernel,
+        sensor_range, _, _, all_static, plain_rudder, range_std, bearing_std, kernel,
     ) = constants  # fmt: skip
     # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
     command = command_rad if plain_rudder else world.applied_rudder_command(command_rad)
@@ -135,6 +143,10 @@ def fused_step(
             if nearest is None or surface < nearest[0]:
                 nearest = (surface, alpha, is_unsafe)
         rho = hypot(x_r, y_r)  # Eq. 2, the measured distance (observation)
+        if range_std:
+            rho = max(0.0, rho + range_std * float(rng.standard_normal()))
+        if bearing_std:
+            alpha = pc.wrap_angle(alpha + bearing_std * float(rng.standard_normal()))
         if rho <= reach:
             rho_o = pc.triggered_distance(1.0, rho, radius, sensor_range)  # Eq. 6-9 with E_d = 1
             slot_values.append((rho_o / sensor_range, pc.triggered_bearing(1.0, alpha) / _PI))

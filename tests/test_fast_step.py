@@ -39,8 +39,7 @@ def _assert_same_episodes(env_id: str, n_steps: int = 400, **kwargs) -> None:
         if out_fast[2] or out_fast[3]:
             for env in (fast, reference):
                 env.reset()
-    noisy = get(env_id).layout(0).perturbations.range_noise_std > 0
-    assert used_fast == (not noisy)  # sensor noise draws random numbers: the reference step handles it
+    assert used_fast
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -56,6 +55,7 @@ def test_fused_step_equals_reference_on_every_id(env_id):
         {"dynamics": "nomoto", "current": (0.2, -1.0)},
         {"action_delay": 2, "rudder_failure": {"step": 20, "kind": "stuck"}},
         {"rudder_failure": {"step": 10, "kind": "weakened", "factor": 0.3}, "sensor_range": 12.0},
+        {"sensor_noise": (0.4, 0.06), "obstacle_slots": 2},
     ],
 )
 def test_fused_step_equals_reference_with_kwargs(kwargs):
