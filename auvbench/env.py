@@ -11,7 +11,7 @@ import numpy as np
 
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
-from auvbench.fast_step import fused_step, layout_constants, reward_constants
+from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reward_constants
 from auvbench.observations import EventTriggeredObservation, make_observation
 from auvbench.reward import RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
@@ -186,7 +186,7 @@ class AUVEnv(gym.Env):
         obs = self.observation_type.observe(self.world, self.np_random)
         return obs, total_reward(terms), terminated, info
 
-    def _fast_constants(self) -> Any:
+    def _fast_constants(self) -> LayoutConstants | None:
         """The fused step's constants for the current layout, or None where the reference step runs."""
         if not isinstance(self.observation_type, EventTriggeredObservation):
             return None

@@ -31,15 +31,13 @@ _PI = math.pi
 class LayoutConstants(NamedTuple):
     """What a step of one layout reads that does not change during an episode."""
 
-    obstacles: list[tuple[float, float, float, float, float]]  # radius, collision, unsafe, detection radius, m
+    obstacles: list[tuple[float, float, float, float]]  # radius, collision, unsafe and detection radius, m
     target: tuple[float, float]  # m
     target_radius: float  # m
     bounds: tuple[float, float, float, float]  # arena x_min, x_max, y_min, y_max, m
     spans: tuple[float, float]  # arena extents, m (the header's normalisation)
     target_scale: float  # Eq. 10's denominator sqrt(x_max^2 + y_max^2) - phi_t, m
     sensor_range: float  # rho_max, m
-    dt: float  # s
-    substeps: int
     all_static: bool
     plain_rudder: bool  # no action delay and no rudder failure: the command is applied as given
     range_noise_std: float  # m, on the measured distance (observation only)
@@ -63,8 +61,6 @@ def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstan
         spans=(arena.x_max - arena.x_min, arena.y_max - arena.y_min),
         target_scale=math.hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius,
         sensor_range=sensor_range,
-        dt=layout.dt,
-        substeps=layout.substeps,
         all_static=all(o.motion is None for o in layout.obstacles),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
         range_noise_std=perturbations.range_noise_std,
@@ -101,7 +97,7 @@ def fused_step(
     ``rng`` draws the sensor noise (per obstacle: range, then bearing), as ``observations.measured_obstacles``."""
     (
         obstacles, (tx, ty), target_radius, (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
-        sensor_range, _, _, all_static, plain_rudder, range_std, bearing_std, kernel,
+        sensor_range, all_static, plain_rudder, range_std, bearing_std, kernel,
     ) = constants  # fmt: skip
     # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
     command = command_rad if plain_rudder else world.applied_rudder_command(command_rad)
