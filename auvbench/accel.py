@@ -6,10 +6,12 @@ env's loops of :mod:`auvbench.vector_kernels`, and hands them to the single env 
 the batched env (:func:`batch_stepper`, :func:`compiled_vector_kernels`). Nothing here runs at
 ``import auvbench``: numba is imported on the first call.
 
-* Same numbers: the compiled kernels use the same libm calls in the same order, so they return exactly the
-  pure-Python floats. :func:`_compiled` checks that on reference inputs before a compiled kernel is used
-  (which also catches a stale on-disk cache after an edit in another file: it then compiles afresh) and falls
-  back to pure Python with a warning if they still differ.
+* Same numbers: the compiled scalar kernels use the same libm calls in the same order, so they return exactly
+  the pure-Python floats and the single env's numbers do not depend on numba. :func:`_compiled` and
+  :func:`bound_kernel` check that on reference inputs before a compiled kernel is used (which also catches a
+  stale on-disk cache after an edit in another file: they then compile afresh) and fall back to pure Python
+  if they still differ. The batched env's vectorised ``remus100`` kernel agrees to about 1e-14
+  (:func:`batch_stepper`).
 * Cached: compiled code is stored by numba next to the dynamics sources (or in its user cache directory), so
   later processes load it in about 0.4 s instead of compiling.
 * Switch it off with the environment variable ``AUVBENCH_NUMBA=0`` (pure Python everywhere).
