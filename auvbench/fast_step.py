@@ -22,8 +22,8 @@ from auvbench.accel import bound_kernel
 from auvbench.dynamics import VehicleModel, VehicleState
 from auvbench.observations import UNDETECTED_SLOT
 from auvbench.reward import RewardConfig
-from auvbench.scenarios import ScenarioSpec
-from auvbench.world import StepEvents, World
+from auvbench.scenarios import Motion, ScenarioSpec
+from auvbench.world import END_TOLERANCE, StepEvents, World
 
 _PI = math.pi
 
@@ -38,6 +38,8 @@ class LayoutConstants(NamedTuple):
     spans: tuple[float, float]  # arena extents, m (the header's normalisation)
     target_scale: float  # Eq. 10's denominator sqrt(x_max^2 + y_max^2) - phi_t, m
     sensor_range: float  # rho_max, m
+    dt: float  # control step, s
+    motions: list[tuple[float, float, float, float, float, float] | None]  # per obstacle: end a, unit, length, speed
     all_static: bool
     plain_rudder: bool  # no action delay and no rudder failure: the command is applied as given
     range_noise_std: float  # m, on the measured distance (observation only)
@@ -61,12 +63,48 @@ def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstan
         spans=(arena.x_max - arena.x_min, arena.y_max - arena.y_min),
         target_scale=math.hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius,
         sensor_range=sensor_range,
+        dt=layout.dt,
+        motions=[_motion_constants(o.motion) for o in layout.obstacles],
         all_static=all(o.motion is None for o in layout.obstacles),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
         range_noise_std=perturbations.range_noise_std,
         bearing_noise_std=perturbations.bearing_noise_std,
         kernel=bound_kernel(model, layout.dt, layout.substeps),
     )
+
+
+def _motion_constants(motion: Motion | None) -> tuple[float, float, float, float, float, float] | None:
+    """``(ax, ay, ux, uy, length, speed)`` of a scripted motion, as ``world.scripted_obstacle_velocity`` derives
+    them every call."""
+    if motion is None:
+        return None
+    ax, ay = motion.end_a
+    length = motion.length
+    return (ax, ay, (motion.end_b[0] - ax) / length, (motion.end_b[1] - ay) / length, length, motion.speed)
+
+
+def _move_obstacles(world: World, motions: list, dt: float) -> None:
+    """``World.move_obstacles(World.scripted_velocities())`` with ``world.scripted_obstacle_velocity`` inlined."""
+    positions, velocities = [], []
+    for (px, py), (vx, vy), motion in zip(world.obstacle_positions, world.obstacle_velocities, motions):
+        if motion is None:
+            vx = vy = 0.0
+        else:
+            ax, ay, ux, uy, length, speed = motion
+            along = (px - ax) * ux + (py - ay) * uy
+            if along >= length - END_TOLERANCE:
+                direction = -1.0
+            elif along <= END_TOLERANCE:
+                direction = 1.0
+            else:
+                direction = 1.0 if vx * ux + vy * uy > 0.0 else -1.0
+            travelled = min(max(along + direction * speed * dt, 0.0), length)
+            vx = (ax + travelled * ux - px) / dt
+            vy = (ay + travelled * uy - py) / dt
+        positions.append((px + vx * dt, py + vy * dt))
+        velocities.append((vx, vy))
+    world.obstacle_positions = positions
+    world.obstacle_velocities = velocities
 
 
 def reward_constants(config: RewardConfig) -> tuple[float, float, float, bool, float, float, float, float]:
@@ -97,14 +135,14 @@ def fused_step(
     ``rng`` draws the sensor noise (per obstacle: range, then bearing), as ``observations.measured_obstacles``."""
     (
         obstacles, (tx, ty), target_radius, (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
-        sensor_range, all_static, plain_rudder, range_std, bearing_std, kernel,
+        sensor_range, dt, motions, all_static, plain_rudder, range_std, bearing_std, kernel,
     ) = constants  # fmt: skip
     # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
     command = command_rad if plain_rudder else world.applied_rudder_command(command_rad)
     current_x, current_y = world.current_velocity
     vehicle = world.vehicle = VehicleState._make(kernel(*world.vehicle, command, current_x, current_y))
     if not all_static:
-        world.move_obstacles(world.scripted_velocities())
+        _move_obstacles(world, motions, dt)
     world.steps += 1
     x, y, psi = vehicle[0], vehicle[1], vehicle[2]
     hypot, atan2 = math.hypot, math.atan2
