@@ -3,7 +3,8 @@
 :func:`post_step` and :func:`move_obstacles` are plain Python over arrays and ``math`` so that ``numba.njit``
 compiles them (through :func:`auvbench.accel.compiled_vector_kernels`); they do per sub-env what
 ``World._events``, ``reward.reward_terms``, the ``et``/``oracle`` observations (SPEC §3-§4, Eq. 1-16) and the
-scripted obstacle motion of ``world.py`` do, with the same scalar arithmetic. The
+scripted obstacle motion of ``world.py`` do, with the same scalar arithmetic but for one shortcut: the measured
+distance is taken as the centre distance (Eq. 2's body-frame distance equals it up to rounding). The
 numpy methods of :class:`~auvbench.vector_env.AUVVectorEnv` are the reference and the fallback without numba;
 ``tests/test_vector_env.py`` checks both against the single env.
 """
@@ -99,18 +100,17 @@ def post_step(
                 if nearest < 0 or surface < nearest_surface:
                     nearest = j
                     nearest_surface = surface
-            # Measured distance and bearing (Eq. 1-3) with the sensor noise, for the observation.
-            dx = px - x
-            dy = py - y
-            x_r = cos_psi * dx + sin_psi * dy
-            y_r = -sin_psi * dx + cos_psi * dy
-            rho = math.hypot(x_r, y_r)
-            alpha = math.atan2(y_r, x_r)
+            # Measured distance and bearing with the sensor noise, for the observation. The body-frame distance
+            # (Eq. 1-2) is the centre distance d up to rounding, and the bearing (Eq. 3) is needed only for a slot.
+            rho = d
             if range_noisy[i]:
                 rho = max(0.0, rho + noise[i, j, 0])
-            if bearing_noisy[i]:
-                alpha = wrap(alpha + noise[i, j, 1])
             if oracle or rho <= radius[i, j] + sensor_range[i]:  # Eq. 5 on the measured distance
+                dx = px - x
+                dy = py - y
+                alpha = math.atan2(-sin_psi * dx + cos_psi * dy, cos_psi * dx + sin_psi * dy)
+                if bearing_noisy[i]:
+                    alpha = wrap(alpha + noise[i, j, 1])
                 keys[count, 0] = (rho - radius[i, j]) / scale[i]  # Eq. 6, 8 (E_d = 1)
                 keys[count, 1] = alpha / _PI  # Eq. 7, 9
                 count += 1
