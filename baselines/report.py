@@ -194,10 +194,14 @@ def findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[str
             if rates[ABLATED_METHOD] > others:
                 claim = "reproduces: ET-SAC-ERE has the highest success rate"
             elif rates[ABLATED_METHOD] == best:
-                claim = "partly: ET-SAC-ERE ties for the highest success rate"
+                claim = "partly reproduces: ET-SAC-ERE ties for the highest success rate"
             else:
                 claim = "does not reproduce: another method has a higher success rate than ET-SAC-ERE"
-            lines.append(f"{name}: the paper's claim that ET-SAC-ERE is the best method {claim} (so far).")
+            partial = any(r["metrics"]["n_runs"] < PAPER_RUNS for r in found.values())
+            lines.append(
+                f"{name}: the paper's claim that ET-SAC-ERE is the best method {claim}"
+                + (" (so far, with fewer runs than the paper's 3)." if partial else ".")
+            )
         if paper.mean_min_distance is not None:
             ours_d = {m: r["metrics"]["mean_min_distance"][0] for m, r in found.items()
                       if r["metrics"]["mean_min_distance"]}  # fmt: skip

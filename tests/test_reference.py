@@ -131,7 +131,7 @@ def test_findings_are_computed_from_the_numbers(repo):
     lines = report.findings(results)
     assert any("ET-SAC-ERE 2/2 vs 3/3: consistent so far (2 of 3 runs)" in line for line in lines)
     assert any("ET-PPO 0/2 vs 1/3: consistent so far (2 of 3 runs)" in line for line in lines)
-    assert any("ET-SAC-ERE is the best method reproduces" in line for line in lines)
+    assert any("ET-SAC-ERE is the best method reproduces: ET-SAC-ERE has the highest" in line for line in lines)
     assert any("is the same as the paper's" in line for line in lines)
     assert "MultiObstacle-v0 (Table 2): no complete run yet, nothing to compare." in lines
     ablation = report.ablation_findings(results)
