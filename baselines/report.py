@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -252,38 +253,64 @@ def ablation_findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) ->
     return lines
 
 
-def make_figures(root: Path, results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> dict[str, list[Path]]:
-    """Every figure of the report, written under ``docs/figures/reproduction/<Scenario>/``; paths per scenario
-    relative to the root, in the order they appear."""
-    from auvbench.evaluate.plots import (
-        plot_distances,
-        plot_learning_curves,
-        plot_steps_to_convergence,
-        plot_trajectories,
-    )
+@dataclass(frozen=True)
+class Figures:
+    """The figures of one scenario, paths relative to the repository root."""
 
-    figures: dict[str, list[Path]] = {}
+    methods: list[Path]
+    """comparison of the four methods, then each method's trajectories and distances"""
+    ablation: list[Path]
+    """ET-SAC-ERE beside its ablations, then each ablation's trajectories and distances"""
+
+
+def make_figures(root: Path, results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> dict[str, Figures]:
+    """The report's figures per scenario.
+
+    The comparisons across methods (learning curves with 95% bands, steps to convergence, the ablation's
+    learning curves) are drawn here with ``auvbench.evaluate.plots`` into ``docs/figures/reproduction/``;
+    each method's trajectories and distances are the evaluator's own figures of its result
+    (``leaderboard/reference/figures/``, written by ``baselines.reference``), linked rather than copied.
+    """
+    from auvbench.evaluate.plots import plot_learning_curves, plot_steps_to_convergence
+    from baselines.reference import FIGURES as ENTRY_FIGURES
+
+    def entry_figures(name: str, methods: Sequence[str]) -> list[Path]:
+        kinds = ("trajectories", "distances")
+        paths = [root / ENTRY_FIGURES / name / m / f"{kind}.png" for m in methods for kind in kinds]
+        return [p for p in paths if p.is_file()]
+
+    figures: dict[str, Figures] = {}
     for scenario, by_method in results.items():
-        folder = FIGURES / scenario.split("/")[-1]
-        for old in (root / folder).glob("*.png"):
+        name = scenario.split("/")[-1]
+        folder = root / FIGURES / name
+        for old in folder.glob("*.png"):
             old.unlink()
-        paths: list[Path] = []
-        methods = {label(m): r for m, r in by_method.items() if m in METHODS}
-        ablation = {label(m): r for m, r in by_method.items() if m.startswith(ABLATED_METHOD)}
+        methods = [m for m in METHODS if m in by_method]
+        ablations = [m for m in method_folders() if m in by_method and m not in METHODS]
+        compared: list[Path] = []
         if methods:
-            paths.append(plot_learning_curves(methods, root / folder / "learning_curves.png"))
-            paths.append(plot_steps_to_convergence(methods, root / folder / "steps_to_convergence.png"))
-        if len(ablation) > 1:
-            paths.append(plot_learning_curves(ablation, root / folder / "ablation_learning_curves.png"))
-        for method, result in by_method.items():
-            layout = result["scenario"]["layout"]
-            if layout is None:
-                continue
-            paths.append(plot_trajectories(result, root / folder / f"trajectories_{method}.png"))
-            if layout["obstacles"]:
-                paths.append(plot_distances(result, root / folder / f"distances_{method}.png"))
-        figures[scenario] = [p.relative_to(root) for p in paths]
+            labelled = {label(m): by_method[m] for m in methods}
+            compared.append(plot_learning_curves(labelled, folder / "learning_curves.png"))
+            compared.append(plot_steps_to_convergence(labelled, folder / "steps_to_convergence.png"))
+        ablated: list[Path] = []
+        if ablations and ABLATED_METHOD in by_method:
+            labelled = {label(m): by_method[m] for m in (ABLATED_METHOD, *ablations)}
+            ablated.append(plot_learning_curves(labelled, folder / "ablation_learning_curves.png"))
+        figures[scenario] = Figures(
+            methods=[p.relative_to(root) for p in compared + entry_figures(name, methods)],
+            ablation=[p.relative_to(root) for p in ablated + entry_figures(name, ablations)],
+        )
     return figures
+
+
+def _figure_links(paths: Sequence[Path]) -> list[str]:
+    """Markdown images linked relative to docs/; the evaluator's per-method figures are captioned with the method."""
+    links = []
+    for path in paths:
+        per_method = path.parts[:3] == ("leaderboard", "reference", "figures")
+        caption = f"{path.stem}, {label(path.parent.name)}" if per_method else path.stem.replace("_", " ")
+        links.append(f"![{caption}]({Path(os.path.relpath(path, REPORT.parent)).as_posix()})")
+    return links
 
 
 def scenario_table(scenario: str, by_method: Mapping[str, Mapping[str, Any]]) -> list[str]:
@@ -396,13 +423,9 @@ def compute_section(records: Sequence[Mapping[str, Any]]) -> list[str]:
     return lines
 
 
-def _figure_links(paths: Sequence[Path]) -> list[str]:
-    return [f"![{p.stem}]({p.relative_to(REPORT.parent).as_posix()})" for p in paths] if paths else []
-
-
 def render(
     results: Mapping[str, Mapping[str, Mapping[str, Any]]],
-    figures: Mapping[str, Sequence[Path]],
+    figures: Mapping[str, Figures],
     records: Sequence[Mapping[str, Any]],
     missing: Sequence[str],
     total_runs: int,
@@ -471,7 +494,7 @@ def render(
                 "",
             ]
         out += scenario_table(scenario, by_method)
-        out += ["", *_figure_links([p for p in figures.get(scenario, []) if "ablation" not in p.name]), ""]
+        out += ["", *_figure_links(figures[scenario].methods if scenario in figures else []), ""]
     out += ["", "## IQM over the paper scenarios", ""]
     out += aggregate_iqm(results)
     out += [
@@ -486,7 +509,7 @@ def render(
         "",
     ]
     for scenario in PAPER_SCENARIOS:
-        out += _figure_links([p for p in figures.get(scenario, []) if "ablation" in p.name])
+        out += _figure_links(figures[scenario].ablation if scenario in figures else [])
     out += ["", "## Compute", "", *compute_section(records), ""]
     return "\n".join(out).replace("\n\n\n", "\n\n")
 

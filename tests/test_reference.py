@@ -149,5 +149,6 @@ def test_report_from_real_runs(repo):
     assert "CPU hours" in text and "| ET-PPO | 2 |" in text
     for link in [line for line in text.splitlines() if line.startswith("![")]:
         assert (path.parent / link.split("](")[1].rstrip(")")).is_file()
-    assert (repo / "docs/figures/reproduction/SingleObstacle-v0/trajectories_et-ppo.png").is_file()
+    assert (repo / "docs/figures/reproduction/SingleObstacle-v0/learning_curves.png").is_file()
+    assert "(../leaderboard/reference/figures/SingleObstacle-v0/et-ppo/trajectories.png)" in text
     assert report.write_report(repo).read_text() == text
