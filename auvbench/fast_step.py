@@ -154,14 +154,16 @@ def fused_step(
     slot_values: list[tuple[float, float]] = []
     collision = entered = False
     nearest = None
-    for (px, py), (radius, collision_radius, unsafe_radius, reach), was_unsafe in zip(
-        positions, obstacles, world.events.unsafe
+    minima: list[float] = []
+    for (px, py), (radius, collision_radius, unsafe_radius, reach), was_unsafe, minimum in zip(
+        positions, obstacles, world.events.unsafe, world.min_distances
     ):
         dx = px - x
         dy = py - y
         d = hypot(dx, dy)  # World._events
         is_unsafe = d <= unsafe_radius
         distances.append(d)
+        minima.append(d if d < minimum else minimum)  # min(minimum, d), as World.update_events
         unsafe.append(is_unsafe)
         if d <= collision_radius:
             collision = True
@@ -188,7 +190,7 @@ def fused_step(
     rho_t = hypot(tx - x, ty - y)
     success = rho_t <= target_radius
     world.events = StepEvents(distances, collision, out_of_bounds, success, unsafe, entered)
-    world.min_distances = [min(a, b) for a, b in zip(world.min_distances, distances)]
+    world.min_distances = minima
     # reward.reward_terms (Eq. 10-15).
     k_t, k_o1, k_o2, charge_once, unsafe_penalty, collision_penalty, out_of_bounds_penalty, success_bonus = rewards
     desired = atan2(ty - y, tx - x)  # Eq. 4

@@ -42,8 +42,9 @@ class Target:
     rounds: int | None = None  # alternating rounds for this row (default: the report's)
 
 
-def _rounds(target: Target, rounds: int) -> tuple[float, float]:
-    """Median steps/s of ours and of the peer over alternating rounds."""
+def _rounds(target: Target, rounds: int) -> tuple[float, float, float]:
+    """Median steps/s of ours and of the peer over alternating rounds, and the median of the per-round ratios
+    ours/peer (each round's pair runs back to back, so a drifting machine load cancels in its ratio)."""
     rounds = target.rounds or rounds
     ours, peer = target.make_ours(), target.make_peer()
     ours()  # warm-up: first-call costs (compilation, caches) are not the env's steady speed
@@ -54,7 +55,8 @@ def _rounds(target: Target, rounds: int) -> tuple[float, float]:
             start = time.perf_counter()
             steps = run()
             rates[key].append(steps / (time.perf_counter() - start))
-    return statistics.median(rates["ours"]), statistics.median(rates["peer"])
+    ratios = [a / b for a, b in zip(rates["ours"], rates["peer"])]
+    return statistics.median(rates["ours"]), statistics.median(rates["peer"]), statistics.median(ratios)
 
 
 def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
@@ -164,18 +166,17 @@ def _import_row() -> str:
 
 
 def _row(target: Target, rounds: int) -> str:
-    ours, peer = _rounds(target, rounds)
-    ratio = ours / peer
+    ours, peer, ratio = _rounds(target, rounds)
     met = []
     if target.ratio_goal is not None:
-        met.append(peer / ours <= target.ratio_goal if target.per_step else ratio >= target.ratio_goal)
+        met.append(1.0 / ratio <= target.ratio_goal if target.per_step else ratio >= target.ratio_goal)
     if target.absolute_goal is not None:
         met.append(ours >= target.absolute_goal)
     verdict = "yes" if all(met) else "no"
     if target.per_step:
         return (
             f"| {target.name} | {target.ours}: {1e6 / ours:.1f} µs | {target.peer}: {1e6 / peer:.1f} µs | "
-            f"{peer / ours:.2f}x time | {target.goal}: {verdict} |"
+            f"{1.0 / ratio:.2f}x time | {target.goal}: {verdict} |"
         )
     return (
         f"| {target.name} | {target.ours}: {ours:,.0f} steps/s | {target.peer}: {peer:,.0f} steps/s | "
@@ -214,7 +215,7 @@ def report(quick: bool = False, training: bool = True, rounds: int | None = None
     lines = [
         f"Measured {datetime.datetime.now(datetime.timezone.utc):%Y-%m-%d %H:%M} UTC on {machine()}.",
         f"Rerun: `{command}` (medians of {rounds} alternating rounds per row, {TRAINING_ROUNDS[quick]} for "
-        "the SB3 rows; both sides in one process).",
+        "the SB3 rows, both sides in one process; the ratio is the median of the per-round ratios).",
         "",
         "| target | auvbench | peer | ratio | goal: met |",
         "| --- | --- | --- | --- | --- |",
