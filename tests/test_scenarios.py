@@ -7,7 +7,7 @@ import pytest
 
 from auvbench import scenarios
 from auvbench.scenarios import Motion, Obstacle, ScenarioSpec
-from auvbench.scenarios.random_layouts import corridor_exists
+from auvbench.scenarios.random_layouts import corridor_exists, straight_line_collides
 
 PAPER_OBSTACLES = {
     "SingleObstacle": [(45.0, 0.0)],
@@ -69,6 +69,7 @@ def test_random_layouts_are_seeded_and_solvable(name):
         assert config.n_obstacles[0] <= len(layout.obstacles) <= config.n_obstacles[1]
         assert layout.sensor_range == 25.0
         assert corridor_exists(layout)
+        assert straight_line_collides(layout)
         start = (layout.start[0], layout.start[1])
         for obstacle in layout.obstacles:
             assert config.radius[0] <= obstacle.radius <= config.radius[1]
@@ -127,3 +128,12 @@ def test_bad_motion_and_misspelled_field():
         Motion(end_a=(0.0, 0.0), end_b=(10.0, 0.0), speed=0.0)
     with pytest.raises(TypeError, match="radious"):
         Obstacle(position=(0.0, 0.0), radious=1.0)
+
+
+def test_straight_line_check_on_the_paper_scenarios():
+    """SPEC §5: the straight line collides in all three paper scenarios; without obstacles it does not."""
+    for name in PAPER_OBSTACLES:
+        assert straight_line_collides(scenarios.get(name).layout(0))
+    assert not straight_line_collides(ScenarioSpec(name="Empty", obstacles=()))
+    beside = ScenarioSpec(name="Beside", obstacles=(Obstacle(position=(45.0, 2.5), radius=1.5),))
+    assert straight_line_collides(beside) is False  # 2.5 m off the line, the collision circle is 2 m

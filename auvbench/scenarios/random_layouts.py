@@ -2,6 +2,10 @@
 
 A layout is a pure function of its seed: ``generate(config, seed)`` always returns the same
 :class:`ScenarioSpec`. Seeds 0-9,999 are for training, 10,000-10,999 the held-out test set.
+
+A layout is kept only if it is a real avoidance task and solvable, as SPEC §5 checks the paper's scenarios:
+the straight-line, cruise-speed transit collides (:func:`straight_line_collides`), and a corridor outside the
+static unsafe circles joins start and target (:func:`corridor_exists`).
 """
 
 from __future__ import annotations
@@ -65,7 +69,7 @@ def _generate_cached(config: RandomLayoutConfig, name: str, seed: int) -> Scenar
     rng = np.random.default_rng(seed)
     for _ in range(MAX_ATTEMPTS):
         spec = _draw(config, name, rng)
-        if spec is not None and corridor_exists(spec):
+        if spec is not None and straight_line_collides(spec) and corridor_exists(spec):
             return spec
     raise RuntimeError(f"no solvable layout found for seed {seed} in {MAX_ATTEMPTS} attempts")
 
@@ -126,6 +130,35 @@ def _draw_perturbations(config: RandomLayoutConfig, rng: np.random.Generator) ->
         action_delay=config.action_delay,
         rudder_failure=failure,
     )
+
+
+def straight_line_collides(spec: ScenarioSpec, cruise_speed: float = 1.5) -> bool:
+    """Whether holding the start heading at ``cruise_speed`` (m/s, with the current's drift) hits an obstacle's
+    collision circle before passing the target, the obstacles following their scripted motion."""
+    from auvbench.world import initial_obstacle_velocity, scripted_obstacle_velocity  # the world imports specs
+
+    x, y, heading = spec.start
+    current_x, current_y = spec.perturbations.current.velocity()
+    vx = cruise_speed * math.cos(heading) + current_x
+    vy = cruise_speed * math.sin(heading) + current_y
+    positions = [o.position for o in spec.obstacles]
+    velocities = [initial_obstacle_velocity(o) for o in spec.obstacles]
+    radii = [spec.collision_radius(o) for o in spec.obstacles]
+    for _ in range(spec.max_episode_steps):
+        if x > spec.target[0]:
+            return False
+        for obstacle_index, obstacle in enumerate(spec.obstacles):
+            if obstacle.motion is not None:
+                velocity = scripted_obstacle_velocity(
+                    obstacle.motion, positions[obstacle_index], velocities[obstacle_index], spec.dt
+                )
+                velocities[obstacle_index] = velocity
+                px, py = positions[obstacle_index]
+                positions[obstacle_index] = (px + velocity[0] * spec.dt, py + velocity[1] * spec.dt)
+        x, y = x + vx * spec.dt, y + vy * spec.dt
+        if any(math.hypot(p[0] - x, p[1] - y) <= r for p, r in zip(positions, radii)):
+            return True
+    return False
 
 
 def corridor_exists(spec: ScenarioSpec) -> bool:

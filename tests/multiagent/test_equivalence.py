@@ -54,10 +54,10 @@ def test_scripted_obstacle_agents_reproduce_the_gymnasium_env(name, seed, driver
 
 
 def test_equivalence_covers_turnarounds_and_truncation():
-    """The controller's DynamicObstacle transit outlasts obstacle 1's turn at (25, -15); seed 0 of
+    """The controller's DynamicObstacle transit outlasts obstacle 1's turn at (25, -15); seed 10 of
     RandomDynamicHard runs into the time limit."""
     assert _assert_same_episode("DynamicObstacle-v0", 0, "controller")[1] >= 1
-    assert _assert_same_episode("RandomDynamicHard-v0", 0, "controller")[0] == 300
+    assert _assert_same_episode("RandomDynamicHard-v0", 10, "controller")[0] == 300
 
 
 @pytest.mark.parametrize("name", names())
