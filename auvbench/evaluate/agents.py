@@ -57,6 +57,7 @@ def evaluate_agent_files(
             env_kwargs=kwargs,
             progress=progress,
             label=f"{Path(agent.path).name} ({i + 1}/{len(agents)})",
+            batched=True,
         )
         for i, agent in enumerate(agents)
     ]

@@ -1,8 +1,9 @@
 """Rolling a policy out on a scenario: :func:`evaluate_policy` (issue 4, SPEC §5 and §7).
 
 Any callable ``obs -> action`` can be scored, so agents from any library are evaluated the same way.
-The rollout of one episode is :func:`run_episode`; a batched version for a native vector env only has
-to replace it, keeping one :class:`~auvbench.evaluate.records.RecordBuilder` per sub-environment.
+The rollout of one episode is :func:`run_episode`; with ``batched=True`` a policy that maps a batch of
+observations to a batch of actions runs every episode of a random scenario at once in the native vector env
+(:func:`auvbench.vector_env.rollout_batch`, whose records equal the single env's to 1e-9).
 """
 
 from __future__ import annotations
@@ -89,6 +90,7 @@ def evaluate_policy(
     deterministic: bool = True,
     progress: bool = True,
     label: str | None = None,
+    batched: bool = False,
 ) -> AgentEvaluation:
     """Evaluate any ``obs -> action`` callable on a registered scenario.
 
@@ -101,6 +103,8 @@ def evaluate_policy(
         deterministic: whether ``policy_fn`` acts deterministically; recorded in the result.
         progress: show a tqdm progress bar on stderr.
         label: the progress bar's description.
+        batched: ``policy_fn`` also maps a batch ``(n, obs_dim)`` to actions ``(n, 1)``; the episodes of a random
+            scenario then run together in the batched env. Fixed scenarios always use the single env.
 
     Example:
         >>> import numpy as np
@@ -112,6 +116,15 @@ def evaluate_policy(
     resolved = scenario if isinstance(scenario, Scenario) else get(scenario)
     chosen = resolve_seeds(resolved, seeds, n_episodes)
     kwargs = dict(env_kwargs or {})
+    if batched and resolved.randomised:
+        from auvbench.vector_env import rollout_batch  # lazy: numba is only needed here
+
+        bar = _progress_bar(progress, len(chosen), label or resolved.gym_id)
+        records = rollout_batch(policy_fn, resolved.gym_id, chosen, kwargs)
+        if bar is not None:
+            bar.update(len(chosen))
+            bar.close()
+        return AgentEvaluation(resolved, chosen, records, bool(deterministic), kwargs, None)
     env = gym.make(resolved.gym_id, **kwargs)
     episodes: Iterable[int] = chosen
     if progress:
@@ -124,3 +137,11 @@ def evaluate_policy(
     finally:
         env.close()
     return AgentEvaluation(resolved, chosen, records, bool(deterministic), kwargs, layout)
+
+
+def _progress_bar(progress: bool, total: int, label: str) -> Any:
+    if not progress:
+        return None
+    from tqdm import tqdm  # lazy: the progress bar is optional
+
+    return tqdm(total=total, desc=label, unit="episode")
