@@ -67,3 +67,21 @@ def test_env_kwargs_reach_the_env() -> None:
     assert shapes[0] == (4 + 2 * 3,)  # oracle: every one of the 3 obstacles has a slot
     with pytest.raises(ValueError, match="observation must be one of"):
         evaluate_policy(lambda obs: np.zeros(1), "MultiObstacle", env_kwargs={"observation": "x"}, progress=False)
+
+
+def _steer_away(observation: np.ndarray) -> np.ndarray:
+    """A batch-capable policy that reacts to the observation: rudder away from the slot's bearing."""
+    batch = np.asarray(observation).reshape(-1, 6)
+    return np.clip(-2.0 * batch[:, 5:6] * (batch[:, 4:5] < 1.0) + batch[:, 1:2] - batch[:, 0:1], -1.0, 1.0)
+
+
+@pytest.mark.parametrize("name", ["RandomStatic", "RandomDynamicHard"])
+def test_batched_evaluation_equals_the_single_env(name: str) -> None:
+    single = evaluate_policy(lambda obs: _steer_away(obs)[0], name, n_episodes=12, progress=False)
+    batched = evaluate_policy(_steer_away, name, n_episodes=12, progress=False, batched=True)
+    assert batched.seeds == single.seeds
+    for a, b in zip(single.records, batched.records, strict=True):
+        assert (a.seed, a.success, a.collision, a.out_of_bounds) == (b.seed, b.success, b.collision, b.out_of_bounds)
+        assert len(a.rewards) == len(b.rewards)
+        np.testing.assert_allclose(a.rewards, b.rewards, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(a.positions, b.positions, rtol=0, atol=1e-9)
