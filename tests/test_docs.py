@@ -15,3 +15,10 @@ def _between(text: str, start: str, end: str) -> str:
 def test_readme_scenario_table_is_generated():
     text = README.read_text()
     assert _between(text, "<!-- scenario-table:start", "<!-- scenario-table:end") == scenario_table()
+
+
+def test_readme_speed_table_is_the_generated_one():
+    """The README shows the table ``python -m benchmarks.report --update docs/speed.md`` wrote."""
+    speed = (README.parent / "docs" / "speed.md").read_text()
+    marker_start, marker_end = "<!-- speed-table:start", "<!-- speed-table:end"
+    assert _between(README.read_text(), marker_start, marker_end) == _between(speed, marker_start, marker_end)
