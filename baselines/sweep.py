@@ -25,8 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.algorithms import ALGORITHMS
-from baselines.config import CONFIG_DIR
-from baselines.train import PAPER_EPISODES, RunPaths, RunSpec, episodes_logged, is_complete, parse_env_kwarg
+from baselines.train import PAPER_EPISODES, RunPaths, RunSpec, add_run_options, episodes_logged, is_complete
 from baselines.train import run as run_one
 
 SCENARIO_GROUPS: dict[str, list[str]] = {
@@ -198,25 +197,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="gym ids, or groups: paper (the 3 paper scenarios), random, all",
     )
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2], help="seeds (default 0 1 2)")
-    parser.add_argument("--out", type=Path, default=Path("runs"), help="root folder of the runs (default runs/)")
     parser.add_argument("--backend", choices=["local", "ray"], default="local", help="where runs execute")
     parser.add_argument("--workers", type=int, help="local worker processes (default: number of cores)")
     parser.add_argument("--address", help="Ray cluster address, e.g. auto (default: start a local Ray)")
-    parser.add_argument("--episodes", type=int, help=f"episode budget per run (default {PAPER_EPISODES})")
-    parser.add_argument("--timesteps", type=int, help="timestep budget per run")
-    parser.add_argument("--checkpoint-every", type=int, default=50, help="episodes between checkpoints")
-    parser.add_argument(
-        "--env-kwarg",
-        dest="env_kwargs",
-        action="append",
-        type=parse_env_kwarg,
-        default=[],
-        metavar="KEY=VALUE",
-        help="env keyword argument for every run (repeatable), VALUE as JSON",
-    )
-    parser.add_argument("--tag", help="suffix of the method folders, for ablations (<algo>-<tag>)")
-    parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR, help="folder of the <algo>.yml files")
-    parser.add_argument("--no-evaluate", action="store_true", help="skip auvbench.evaluate after training")
+    add_run_options(parser)
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     return parser
 

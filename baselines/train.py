@@ -40,6 +40,7 @@ import yaml
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
 
+from auvbench.cli_args import parse_env_kwarg
 from baselines.algorithms import ALGORITHMS, EVALUATOR_ALGOS, get_algorithm
 from baselines.callbacks import TrainingProtocol
 from baselines.checkpoint import latest_checkpoint, load_checkpoint, save_final_agent, write_text_atomic
@@ -324,31 +325,13 @@ def run(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> str:
     return did
 
 
-def parse_env_kwarg(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` with VALUE as JSON (a bare word is a string)."""
-    key, sep, value = text.partition("=")
-    if not sep or not key:
-        raise argparse.ArgumentTypeError(f"--env-kwarg must be KEY=VALUE, got {text!r}")
-    try:
-        return key, json.loads(value)
-    except json.JSONDecodeError:
-        return key, value
-
-
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
-        prog="python -m baselines.train",
-        description="Train one baseline run (SPEC §8) into <out>/<scenario>/<algo>/seed<k>/, resuming it "
-        "from its latest checkpoint if it was interrupted, then evaluate it with auvbench.evaluate.",
-    )
-    parser.add_argument("--algo", required=True, choices=sorted(ALGORITHMS), help="the method")
-    parser.add_argument("--scenario", required=True, help="gym id, e.g. auvbench/SingleObstacle-v0")
-    parser.add_argument("--seed", type=int, required=True, help="seed of numpy, torch and the env")
+def add_run_options(parser: argparse.ArgumentParser) -> None:
+    """The options ``baselines.train`` and ``baselines.sweep`` share: output, budget, env kwargs, config, evaluation."""
     parser.add_argument("--out", type=Path, default=Path("runs"), help="root folder of the runs (default runs/)")
     parser.add_argument(
-        "--episodes", type=int, help=f"episode budget (default {PAPER_EPISODES}, or none with --timesteps)"
+        "--episodes", type=int, help=f"episode budget per run (default {PAPER_EPISODES}, or none with --timesteps)"
     )
-    parser.add_argument("--timesteps", type=int, help="timestep budget (default episodes × max episode steps)")
+    parser.add_argument("--timesteps", type=int, help="timestep budget per run (default episodes × max episode steps)")
     parser.add_argument("--checkpoint-every", type=int, default=50, help="episodes between checkpoints")
     parser.add_argument(
         "--env-kwarg",
@@ -362,6 +345,18 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--tag", help="suffix of the method folder, for ablation runs (<algo>-<tag>)")
     parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR, help="folder of the <algo>.yml files")
     parser.add_argument("--no-evaluate", action="store_true", help="skip auvbench.evaluate after training")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m baselines.train",
+        description="Train one baseline run (SPEC §8) into <out>/<scenario>/<algo>/seed<k>/, resuming it "
+        "from its latest checkpoint if it was interrupted, then evaluate it with auvbench.evaluate.",
+    )
+    parser.add_argument("--algo", required=True, choices=sorted(ALGORITHMS), help="the method")
+    parser.add_argument("--scenario", required=True, help="gym id, e.g. auvbench/SingleObstacle-v0")
+    parser.add_argument("--seed", type=int, required=True, help="seed of numpy, torch and the env")
+    add_run_options(parser)
     parser.add_argument("--progress", action="store_true", help="show a progress bar of episodes")
     return parser
 

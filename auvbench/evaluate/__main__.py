@@ -14,12 +14,11 @@ from __future__ import annotations
 
 import argparse
 import glob
-import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
 
+from auvbench.cli_args import parse_env_kwarg
 from auvbench.evaluate.agents import evaluate_agent_files
 from auvbench.evaluate.loading import ALGO_FAMILIES
 from auvbench.evaluate.result import dumps_result, write_result
@@ -49,17 +48,6 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
     return value
-
-
-def parse_env_kwarg(text: str) -> tuple[str, Any]:
-    """``key=value``; the value is read as JSON (``3``, ``[0.2, 1.57]``), else kept as a string."""
-    key, equals, value = text.partition("=")
-    if not equals or not key.strip():
-        raise argparse.ArgumentTypeError(f"--env-kwarg: expected key=value, got {text!r}")
-    try:
-        return key.strip(), json.loads(value)
-    except json.JSONDecodeError:
-        return key.strip(), value
 
 
 def expand_logs(patterns: Sequence[str]) -> list[str]:
