@@ -21,7 +21,7 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3 import SAC
 from stable_baselines3.common.buffers import ReplayBuffer
-from stable_baselines3.common.type_aliases import ReplayBufferSamples, TrainFrequencyUnit
+from stable_baselines3.common.type_aliases import ReplayBufferSamples, TrainFreq, TrainFrequencyUnit
 from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.schedules import linear, training_progress
@@ -143,7 +143,10 @@ class ERESAC(SAC):
             raise ValueError(f"ERESAC: gradient_steps must be -1, got {kwargs['gradient_steps']!r}")
         self.progress_override: float | None = None
         super().__init__(*args, **kwargs)
-        assert self.train_freq.unit == TrainFrequencyUnit.EPISODE  # type: ignore[union-attr]
+        # SB3's load() builds the model with _init_setup_model=False, which leaves train_freq a tuple until
+        # set_parameters; the tuple was validated above, so only a converted TrainFreq is checked here.
+        if isinstance(self.train_freq, TrainFreq):
+            assert self.train_freq.unit == TrainFrequencyUnit.EPISODE
 
     def train(self, gradient_steps: int, batch_size: int = 64) -> None:
         """Announce a round of ``gradient_steps`` updates to the sampler, then run SB3's SAC updates."""
