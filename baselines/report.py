@@ -44,13 +44,13 @@ ABLATION_LABELS = {"plain": "plain reward", "oracle": "oracle observation"}
 
 @dataclass(frozen=True)
 class PaperTable:
-    """What the paper reports for one scenario (as transcribed in issue 7)."""
+    """What the paper reports for one scenario: successes of 3 runs and mean minimum distances."""
 
     table: str
     successes: Mapping[str, int]
     """method -> successful runs of 3"""
-    mean_min_distance: Mapping[str, float] | None = None
-    """method -> mean minimum distance to the obstacle (m); None where the transcription has none"""
+    mean_min_distance: Mapping[str, tuple[float, ...]]
+    """method -> mean over the 3 runs of the minimum distance to each obstacle (m), obstacle 1 first"""
 
 
 PAPER_RUNS = 3
@@ -58,13 +58,33 @@ PAPER: dict[str, PaperTable] = {
     "auvbench/SingleObstacle-v0": PaperTable(
         "Table 1",
         {"et-ppo": 1, "et-sac": 2, "et-sac-per": 2, "et-sac-ere": 3},
-        {"et-ppo": 2.1888, "et-sac": 4.2695, "et-sac-per": 4.3755, "et-sac-ere": 5.2183},
+        {"et-ppo": (2.1888,), "et-sac": (4.2695,), "et-sac-per": (4.3755,), "et-sac-ere": (5.2183,)},
     ),
-    "auvbench/MultiObstacle-v0": PaperTable("Table 2", {"et-ppo": 1, "et-sac": 0, "et-sac-per": 0, "et-sac-ere": 3}),
-    "auvbench/DynamicObstacle-v0": PaperTable("Table 3", {"et-ppo": 0, "et-sac": 0, "et-sac-per": 0, "et-sac-ere": 3}),
+    "auvbench/MultiObstacle-v0": PaperTable(
+        "Table 2",
+        {"et-ppo": 1, "et-sac": 0, "et-sac-per": 0, "et-sac-ere": 3},
+        {
+            "et-ppo": (4.1864, 10.0536, 6.6959),
+            "et-sac": (5.1062, 6.6736, 25.0357),
+            "et-sac-per": (5.4066, 6.3497, 13.0302),
+            "et-sac-ere": (5.0187, 4.1996, 5.9966),
+        },
+    ),
+    "auvbench/DynamicObstacle-v0": PaperTable(
+        "Table 3",
+        {"et-ppo": 0, "et-sac": 0, "et-sac-per": 0, "et-sac-ere": 3},
+        {
+            "et-ppo": (6.8074, 9.1914, 14.9097),
+            "et-sac": (4.7588, 7.6167, 11.2197),
+            "et-sac-per": (5.4661, 6.4675, 19.9554),
+            "et-sac-ere": (5.0234, 3.9317, 5.2736),
+        },
+    ),
 }
-"""The paper's Tables 1-3 (Liu, Ma & Juan 2024) as given in issue 7; Table 2's per-obstacle distances are
-not in that transcription, so only its success counts are compared."""
+"""The paper's Tables 1-3 (Liu, Ma & Juan 2024, ../shared/paper/): "the mean of the minimum" distance to each
+obstacle and "the number of successful experiments" of 3, per method. The paper gives no coordinates for the
+obstacles of Tables 2 and 3; SPEC §5 numbers ours the same way (obstacles 1 and 3 move in Table 3, as in the
+paper's text), so obstacle k is compared with obstacle k."""
 
 
 def label(method: str) -> str:
@@ -126,8 +146,8 @@ def _interval(block: Mapping[str, Any], digits: int = 2) -> str:
     return f"{block['value']:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
-def _distances(values: Sequence[float] | None) -> str:
-    return "–" if values is None else " / ".join(f"{v:.2f}" for v in values)
+def _distances(values: Sequence[float] | None, digits: int = 2) -> str:
+    return "–" if values is None else " / ".join(f"{v:.{digits}f}" for v in values)
 
 
 def _steps(value: float | None) -> str:
@@ -203,31 +223,35 @@ def findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[str
                 f"{name}: the paper's claim that ET-SAC-ERE is the best method {claim}"
                 + (" (so far, with fewer runs than the paper's 3)." if partial else ".")
             )
-        if paper.mean_min_distance is not None:
-            ours_d = {m: r["metrics"]["mean_min_distance"][0] for m, r in found.items()
-                      if r["metrics"]["mean_min_distance"]}  # fmt: skip
-            compared = [m for m in METHODS if m in ours_d]
-            if len(compared) > 1:
-                paper_order = sorted(compared, key=lambda m: paper.mean_min_distance[m])
-                our_order = sorted(compared, key=lambda m: ours_d[m])
-                same = "the same as" if paper_order == our_order else "not the same as"
-                lines.append(
-                    f"{name}: ordering by mean minimum distance, ours "
-                    + " < ".join(label(m) for m in our_order)
-                    + f", is {same} the paper's ("
-                    + " < ".join(label(m) for m in paper_order)
-                    + ")."
-                )
-            if compared:
-                lines.append(
-                    f"{name}: mean minimum distance, ours vs the paper's: "
-                    + "; ".join(
-                        f"{label(m)} {ours_d[m]:.2f} vs {paper.mean_min_distance[m]:.2f} m "
-                        f"({'larger' if ours_d[m] > paper.mean_min_distance[m] else 'smaller'})"
-                        for m in compared
-                    )
-                    + "."
-                )
+        lines += distance_findings(name, paper, found)
+    return lines
+
+
+def distance_findings(name: str, paper: PaperTable, found: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """Our mean minimum distances beside the paper's, per obstacle, and the methods' order by the closest one."""
+    ours = {m: r["metrics"]["mean_min_distance"] for m, r in found.items() if r["metrics"]["mean_min_distance"]}
+    compared = [m for m in METHODS if m in ours and len(ours[m]) == len(paper.mean_min_distance[m])]
+    if not compared:
+        return []
+    lines = []
+    if len(compared) > 1:
+        paper_order = sorted(compared, key=lambda m: min(paper.mean_min_distance[m]))
+        our_order = sorted(compared, key=lambda m: min(ours[m]))
+        same = "the same as" if paper_order == our_order else "not the same as"
+        lines.append(
+            f"{name}: ordering by the closest obstacle's mean minimum distance, ours "
+            + " < ".join(label(m) for m in our_order)
+            + f", is {same} the paper's ("
+            + " < ".join(label(m) for m in paper_order)
+            + ")."
+        )
+    parts = []
+    for m in compared:
+        larger = sum(o > p for o, p in zip(ours[m], paper.mean_min_distance[m]))
+        verdict = "larger" if larger == len(ours[m]) else "smaller" if larger == 0 else f"larger for {larger} of {len(ours[m])} obstacles"
+        parts.append(f"{label(m)} {_distances(ours[m])} vs {_distances(paper.mean_min_distance[m])} m ({verdict})")
+    per = " per obstacle" if len(paper.mean_min_distance[compared[0]]) > 1 else ""
+    lines.append(f"{name}: mean minimum distance{per}, ours vs the paper's: " + "; ".join(parts) + ".")
     return lines
 
 
@@ -323,8 +347,8 @@ def scenario_table(scenario: str, by_method: Mapping[str, Mapping[str, Any]]) ->
         rule += "---|---|"
     head += " mean min distance per obstacle, m (ours) |"
     rule += "---|"
-    if paper is not None and paper.mean_min_distance is not None:
-        head += " mean min distance, m (paper) |"
+    if paper is not None:
+        head += f" mean min distance per obstacle, m (paper {paper.table}) |"
         rule += "---|"
     head += (
         " mean min clearance, m | trigger rate | IQM final success [95% CI] | IQM return [95% CI] |"
@@ -342,8 +366,8 @@ def scenario_table(scenario: str, by_method: Mapping[str, Mapping[str, Any]]) ->
             verdict = compare_successes(m["success_count"], m["n_runs"], paper.successes[method])
             row += f" {paper.successes[method]} of {PAPER_RUNS} | {verdict} |"
         row += f" {_distances(m['mean_min_distance'])} |"
-        if paper is not None and paper.mean_min_distance is not None:
-            row += f" {paper.mean_min_distance[method]:.4f} |"
+        if paper is not None:
+            row += f" {_distances(paper.mean_min_distance[method], 4)} |"
         row += (
             f" {_fmt(m['mean_min_clearance'])} | {_fmt(trigger_rate(result))} | {_interval(m['iqm_final_success'])} | "
             f"{_interval(m['iqm_return'], 1)} | {_steps(m['median_steps_to_convergence'])} |"
@@ -487,12 +511,6 @@ def render(
         if not any(m in METHODS for m in by_method):
             out.append("No complete run yet.")
             continue
-        if paper is not None and paper.mean_min_distance is None:
-            out += [
-                f"The paper's {paper.table} also lists minimum distances per obstacle; issue 7 transcribes only "
-                "its success counts, so only those are compared.",
-                "",
-            ]
         out += scenario_table(scenario, by_method)
         out += ["", *_figure_links(figures[scenario].methods if scenario in figures else []), ""]
     out += ["", "## IQM over the paper scenarios", ""]

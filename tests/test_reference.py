@@ -152,3 +152,19 @@ def test_report_from_real_runs(repo):
     assert (repo / "docs/figures/reproduction/SingleObstacle-v0/learning_curves.png").is_file()
     assert "(../leaderboard/reference/figures/SingleObstacle-v0/et-ppo/trajectories.png)" in text
     assert report.write_report(repo).read_text() == text
+
+
+def test_distances_are_compared_per_obstacle_with_the_papers_table():
+    paper = report.PAPER["auvbench/MultiObstacle-v0"]
+    found = {
+        "et-sac": {"metrics": {"mean_min_distance": [6.0, 7.0, 8.0]}},
+        "et-sac-ere": {"metrics": {"mean_min_distance": [4.0, 5.0, 6.0]}},
+    }
+    lines = report.distance_findings("MultiObstacle-v0", paper, found)
+    assert lines == [
+        "MultiObstacle-v0: ordering by the closest obstacle's mean minimum distance, ours ET-SAC-ERE < ET-SAC, "
+        "is the same as the paper's (ET-SAC-ERE < ET-SAC).",
+        "MultiObstacle-v0: mean minimum distance per obstacle, ours vs the paper's: "
+        "ET-SAC 6.00 / 7.00 / 8.00 vs 5.11 / 6.67 / 25.04 m (larger for 2 of 3 obstacles); "
+        "ET-SAC-ERE 4.00 / 5.00 / 6.00 vs 5.02 / 4.20 / 6.00 m (larger for 2 of 3 obstacles).",
+    ]
