@@ -247,8 +247,8 @@ def distance_findings(name: str, paper: PaperTable, found: Mapping[str, Mapping[
         )
     parts = []
     for m in compared:
-        larger = sum(o > p for o, p in zip(ours[m], paper.mean_min_distance[m]))
-        verdict = "larger" if larger == len(ours[m]) else "smaller" if larger == 0 else f"larger for {larger} of {len(ours[m])} obstacles"
+        larger, n = sum(o > p for o, p in zip(ours[m], paper.mean_min_distance[m])), len(ours[m])
+        verdict = "larger" if larger == n else "smaller" if larger == 0 else f"larger for {larger} of {n} obstacles"
         parts.append(f"{label(m)} {_distances(ours[m])} vs {_distances(paper.mean_min_distance[m])} m ({verdict})")
     per = " per obstacle" if len(paper.mean_min_distance[compared[0]]) > 1 else ""
     lines.append(f"{name}: mean minimum distance{per}, ours vs the paper's: " + "; ".join(parts) + ".")
