@@ -12,7 +12,8 @@ The run folder ``<out>/<scenario name>/<algo>/seed<seed>/`` receives
 - ``result.json``: the verdict of ``python -m auvbench.evaluate`` (auvbench scenarios only).
 
 Running the same command again skips a complete run, evaluates a trained one and resumes an
-interrupted one from its latest checkpoint. Default budget: the paper's 500 episodes, each cut by the
+interrupted one from its latest checkpoint; a run another process is training (it holds ``<run>/.lock``,
+see ``baselines.run_lock``) is skipped. Default budget: the paper's 500 episodes, each cut by the
 env's TimeLimit (300 steps for the paper scenarios). Seeding is deterministic (Python, numpy, torch,
 action space, env) and torch runs on one thread so that parallel runs share the cores.
 """
@@ -45,6 +46,7 @@ from baselines.algorithms import ALGORITHMS, EVALUATOR_ALGOS, get_algorithm
 from baselines.callbacks import TrainingProtocol
 from baselines.checkpoint import latest_checkpoint, load_checkpoint, save_final_agent, write_text_atomic
 from baselines.config import CONFIG_DIR, load_hyperparameters, split_hyperparameters
+from baselines.run_lock import RunLockedError, run_lock
 
 PAPER_EPISODES = 500
 """Episodes per run in the paper's protocol (SPEC §8)."""
@@ -310,6 +312,17 @@ def evaluate(spec: RunSpec) -> bool:
 
 def run(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> str:
     """Bring a run to completion: skip, evaluate only, resume or train. Returns what it did."""
+    if is_complete(spec):
+        return "skipped (complete)"
+    try:
+        with run_lock(spec.run_dir):
+            return _run_locked(spec, on_episode)
+    except RunLockedError:
+        return "skipped (another process is training it)"
+
+
+def _run_locked(spec: RunSpec, on_episode: Callable[[int], None] | None) -> str:
+    """``run`` while holding the run folder's lock."""
     if is_complete(spec):
         return "skipped (complete)"
     paths = RunPaths(spec.run_dir)
