@@ -13,7 +13,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
 from collections import defaultdict
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -25,6 +24,8 @@ import torch as th
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.save_util import recursive_getattr
+
+from auvbench.files import write_atomic
 
 LATEST = "latest.json"
 
@@ -47,20 +48,6 @@ class CheckpointState:
     folder: Path
 
 
-def write_text_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to a temporary file next to ``path``, then move it over ``path``."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as stream:
-            stream.write(text)
-        os.chmod(tmp, 0o644)  # mkstemp creates 0600; these are ordinary, shareable result files
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def save_checkpoint(model: BaseAlgorithm, checkpoints: Path, episodes_done: int) -> CheckpointState:
     """Write checkpoint ``ep<episodes_done>`` (model, replay buffer, state), point ``latest.json`` at it,
     then delete the older checkpoint folders."""
@@ -76,7 +63,7 @@ def save_checkpoint(model: BaseAlgorithm, checkpoints: Path, episodes_done: int)
     (staging / "state.json").write_text(json.dumps(state, indent=2) + "\n", encoding="utf-8")
     shutil.rmtree(folder, ignore_errors=True)
     os.replace(staging, folder)
-    write_text_atomic(checkpoints / LATEST, json.dumps({"folder": name}) + "\n")
+    write_atomic(checkpoints / LATEST, json.dumps({"folder": name}) + "\n")
     for old in checkpoints.iterdir():
         if old.is_dir() and old.name != name:
             shutil.rmtree(old, ignore_errors=True)

@@ -120,7 +120,7 @@ def training_episodes(root: Path, run_dirs: Sequence[Path]) -> int | None:
 
 
 def _sha256(path: Path) -> str:
-    from auvbench.leaderboard.validate import sha256_file
+    from auvbench.evaluate.loading import sha256_file
 
     return sha256_file(path)
 
@@ -197,7 +197,8 @@ def submission_document(entry: Entry, root: Path, date: datetime.date | None = N
 
 def write_submission(entry: Entry, root: Path) -> bool:
     """Write the entry's submission file; an existing one that differs only in its date is kept (False)."""
-    from auvbench.leaderboard.build import dump_json, write_atomic
+    from auvbench.files import write_atomic
+    from auvbench.leaderboard.build import dump_json
 
     path = root / entry.submission_path
     document = submission_document(entry, root)

@@ -534,7 +534,7 @@ def render(
 
 def write_report(root: Path, out: Path = DEFAULT_OUT) -> Path:
     """Regenerate docs/reproduction.md and its figures from the files under ``root``."""
-    from auvbench.leaderboard.build import write_atomic
+    from auvbench.files import write_atomic
 
     results = load_results(root)
     figures = make_figures(root, results)

@@ -42,9 +42,10 @@ from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
 
 from auvbench.cli_args import parse_env_kwarg
+from auvbench.files import write_atomic
 from baselines.algorithms import ALGORITHMS, EVALUATOR_ALGOS, get_algorithm
 from baselines.callbacks import TrainingProtocol
-from baselines.checkpoint import latest_checkpoint, load_checkpoint, save_final_agent, write_text_atomic
+from baselines.checkpoint import latest_checkpoint, load_checkpoint, save_final_agent
 from baselines.config import CONFIG_DIR, load_hyperparameters, split_hyperparameters
 from baselines.run_lock import RunLockedError, run_lock
 
@@ -160,7 +161,7 @@ def truncate_monitor(monitor: Path, episodes: int) -> None:
     lines = monitor.read_text(encoding="utf-8").splitlines(keepends=True)
     if len(lines) < 2 + episodes:
         raise ValueError(f"{monitor}: has {len(lines) - 2} episodes, the checkpoint needs {episodes}")
-    write_text_atomic(monitor, "".join(lines[: 2 + episodes]))
+    write_atomic(monitor, "".join(lines[: 2 + episodes]))
 
 
 def make_env(spec: RunSpec, monitor: Path | None, append: bool = False) -> gym.Env:
@@ -235,7 +236,7 @@ def write_config(paths: RunPaths, config: dict[str, Any], resuming: bool) -> Non
             )
         return
     document = dict(config, versions=_versions())
-    write_text_atomic(paths.config, yaml.safe_dump(document, sort_keys=False))
+    write_atomic(paths.config, yaml.safe_dump(document, sort_keys=False))
 
 
 def resume_seed(seed: int, episodes_done: int) -> int:
@@ -289,7 +290,7 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
         "wall_time_s": round(elapsed, 3),
         "steps_per_second": round((model.num_timesteps - start_steps) / elapsed, 2) if elapsed > 0 else None,
     }
-    write_text_atomic(paths.training, json.dumps(summary, indent=2) + "\n")
+    write_atomic(paths.training, json.dumps(summary, indent=2) + "\n")
     return summary
 
 
