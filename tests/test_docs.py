@@ -22,3 +22,12 @@ def test_readme_speed_table_is_the_generated_one():
     speed = (README.parent / "docs" / "speed.md").read_text()
     marker_start, marker_end = "<!-- speed-table:start", "<!-- speed-table:end"
     assert _between(README.read_text(), marker_start, marker_end) == _between(speed, marker_start, marker_end)
+
+
+def test_readme_reference_table_is_the_one_in_the_reproduction_report():
+    """``python -m baselines.report`` writes the same table of successes into both files."""
+    report = (README.parent / "docs" / "reproduction.md").read_text()
+    marker_start, marker_end = "<!-- reference-table:start", "<!-- reference-table:end"
+    table = _between(report, marker_start, marker_end)
+    assert "| ET-SAC-ERE |" in table
+    assert _between(README.read_text(), marker_start, marker_end) == table

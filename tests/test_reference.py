@@ -168,3 +168,9 @@ def test_distances_are_compared_per_obstacle_with_the_papers_table():
         "ET-SAC 6.00 / 7.00 / 8.00 vs 5.11 / 6.67 / 25.04 m (larger for 2 of 3 obstacles); "
         "ET-SAC-ERE 4.00 / 5.00 / 6.00 vs 5.02 / 4.20 / 6.00 m (larger for 2 of 3 obstacles).",
     ]
+
+
+def test_the_readme_block_between_the_markers_is_replaced_and_nothing_else():
+    text = f"intro\n{report.HEADLINE_START}\nold table\n{report.HEADLINE_END}\nrest\n"
+    replaced = report.replace_between_markers(text, "new | table")
+    assert replaced == f"intro\n{report.HEADLINE_START}\nnew | table\n{report.HEADLINE_END}\nrest\n"
