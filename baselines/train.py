@@ -294,6 +294,15 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
     return summary
 
 
+def shown_path(path: Path) -> str:
+    """``path`` relative to the working directory when it lies inside it (as ``result.json`` records it), else
+    as it is: a committed run then names its files without the machine's absolute prefix."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def evaluate(spec: RunSpec) -> bool:
     """Write ``result.json`` with ``python -m auvbench.evaluate``; False when not applicable or unavailable."""
     if not (spec.evaluate and is_auvbench(spec.scenario)) or not evaluator_available():
@@ -301,7 +310,7 @@ def evaluate(spec: RunSpec) -> bool:
     from auvbench.evaluate.__main__ import main as evaluate_main
 
     paths = RunPaths(spec.run_dir)
-    argv = [str(paths.agent), "--scenario", spec.scenario, "--logs", str(paths.monitor)]
+    argv = [shown_path(paths.agent), "--scenario", spec.scenario, "--logs", shown_path(paths.monitor)]
     argv += ["--out", str(paths.result), "--algo", EVALUATOR_ALGOS[spec.algo], "--no-progress"]
     for key, value in spec.env_kwargs.items():
         argv += ["--env-kwarg", f"{key}={json.dumps(value)}"]

@@ -86,3 +86,14 @@ def test_cli_rejects_an_unknown_method(capsys):
     with pytest.raises(SystemExit):
         main(["--algo", "et-td3", "--scenario", "Pendulum-v1", "--seed", "0"])
     assert "invalid choice: 'et-td3'" in capsys.readouterr().err
+
+
+def test_result_files_are_named_relative_to_the_working_directory_when_inside_it(tmp_path, monkeypatch):
+    from baselines.train import shown_path
+
+    monkeypatch.chdir(tmp_path / "..")
+    inside = tmp_path / "runs" / "agent.zip"
+    assert shown_path(inside) == f"{tmp_path.name}/runs/agent.zip"
+    monkeypatch.chdir(tmp_path)
+    outside = tmp_path.parent / "elsewhere" / "agent.zip"
+    assert shown_path(outside) == str(outside)
