@@ -299,7 +299,7 @@ def make_figures(root: Path, results: Mapping[str, Mapping[str, Mapping[str, Any
     from baselines.reference import FIGURES as ENTRY_FIGURES
 
     def entry_figures(name: str, methods: Sequence[str]) -> list[Path]:
-        kinds = ("trajectories", "distances")
+        kinds = ("trajectories", "distances", "test_seed_trajectories")
         paths = [root / ENTRY_FIGURES / name / m / f"{kind}.png" for m in methods for kind in kinds]
         return [p for p in paths if p.is_file()]
 

@@ -18,11 +18,14 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+import gymnasium as gym
+
 from auvbench.cli_args import parse_env_kwarg
 from auvbench.evaluate.agents import evaluate_agent_files
-from auvbench.evaluate.loading import ALGO_FAMILIES
+from auvbench.evaluate.loading import ALGO_FAMILIES, load_agent
 from auvbench.evaluate.result import dumps_result, write_result
 from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES
+from auvbench.scenarios import Scenario, get
 
 
 def parse_seeds(text: str) -> list[int]:
@@ -141,6 +144,27 @@ def run(args: argparse.Namespace) -> None:
         from auvbench.evaluate.plots import save_figures
 
         save_figures(result, args.plots)
+        scenario = get(args.scenario)
+        if scenario.randomised:
+            save_test_seed_trajectories(args, scenario)
+
+
+def save_test_seed_trajectories(args: argparse.Namespace, scenario: Scenario) -> Path:
+    """``test_seed_trajectories.png`` of a random scenario: the agents rolled out again on the first test seeds."""
+    from auvbench.evaluate.plots import run_label
+    from auvbench.evaluate.test_seed_figure import plot_test_seed_trajectories
+
+    env_kwargs = dict(args.env_kwargs)
+    env = gym.make(scenario.gym_id, **env_kwargs)
+    spaces = env.observation_space, env.action_space
+    env.close()
+    policies = [
+        (run_label(i, path), load_agent(path, *spaces, algo=args.algo, trust=args.trust).policy)
+        for i, path in enumerate(args.agents)
+    ]
+    return plot_test_seed_trajectories(
+        policies, scenario, args.plots / "test_seed_trajectories.png", env_kwargs=env_kwargs
+    )
 
 
 def _one_line(error: BaseException) -> str:

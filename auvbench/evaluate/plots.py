@@ -11,7 +11,8 @@ One PNG per figure:
   (Figures 7, 13, 19).
 
 The first two need the trajectories of a fixed scenario, the last two the runs' Monitor logs; figures
-without their data are skipped. The functions taking ``results`` compare methods: a mapping from a
+without their data are skipped. A random scenario's trajectories are drawn by ``test_seed_figure``, which rolls
+the agents out again on the first test seeds. The functions taking ``results`` compare methods: a mapping from a
 method label to its result document. Only the object-oriented matplotlib API is used (no pyplot), so
 drawing changes no global backend state.
 """
@@ -65,13 +66,14 @@ def method_label(result: Mapping[str, Any]) -> str:
     return "+".join(algos) or "agent"
 
 
+def run_label(index: int, agent_path: str | Path) -> str:
+    """``run i: <folder>`` for ``<folder>/agent.zip``, else ``run i: <file name without .zip>`` (i from 1)."""
+    path = Path(agent_path)
+    return f"run {index + 1}: {path.parent.name or path.name.removesuffix('.zip')}"
+
+
 def _run_labels(result: Mapping[str, Any]) -> list[str]:
-    """``run i: <folder>`` for ``<folder>/agent.zip``, else ``run i: <file name without .zip>``."""
-    labels = []
-    for i, agent in enumerate(result["agents"]):
-        path = Path(agent["path"])
-        labels.append(f"run {i + 1}: {path.parent.name or path.name.removesuffix('.zip')}")
-    return labels
+    return [run_label(i, agent["path"]) for i, agent in enumerate(result["agents"])]
 
 
 def _circle(ax: Any, centre: Any, radius: float, **kwargs: Any) -> None:

@@ -66,6 +66,14 @@ def test_tiny_trained_agents_evaluate_end_to_end(tmp_path) -> None:
     assert figures == ["distances.png", "learning_curve.png", "steps_to_convergence.png", "trajectories.png"]
 
 
+def test_a_random_scenario_gets_its_test_seed_trajectories(agent_zips, tmp_path) -> None:
+    agent = str(agent_zips["sac_64x64"])
+    done = run_cli(agent, "--scenario", "auvbench/RandomStatic-v0", "--episodes", "3", "--out", "r.json",
+                   "--plots", "figures", "--no-progress", cwd=tmp_path)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in (tmp_path / "figures").iterdir()) == ["test_seed_trajectories.png"]
+
+
 def test_malicious_zip_fails_with_one_line_and_runs_nothing(agent_zips, tmp_path, capsys) -> None:
     target = tmp_path / "pwned"
     evil = rewrite_zip(agent_zips["ppo_default"], tmp_path / "evil.zip", members={"policy.pth": payload(target)})

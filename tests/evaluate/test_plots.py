@@ -53,3 +53,15 @@ def test_missing_matplotlib_names_the_extra(monkeypatch, tmp_path) -> None:
     result = build_result([constant_evaluation("SingleObstacle-v0", 0.0)], agents(1))
     with pytest.raises(ImportError, match=r"pip install 'auvbench\[plot\]'"):
         plots.save_figures(result, tmp_path)
+
+
+def test_random_scenario_trajectories_are_rolled_out_on_the_first_test_seeds(tmp_path) -> None:
+    from auvbench.evaluate.test_seed_figure import plot_test_seed_trajectories
+
+    straight = ("run 1: straight", lambda observation: [0.0])
+    path = plot_test_seed_trajectories([straight], "RandomDynamic-v0", tmp_path / "t.png", seeds=[10_000, 10_001])
+    assert path.read_bytes()[:8] == PNG_MAGIC and path.stat().st_size > 10_000
+    with pytest.raises(ValueError, match=r"auvbench/MultiObstacle-v0 is fixed"):
+        plot_test_seed_trajectories([straight], "MultiObstacle-v0", tmp_path / "f.png")
+    with pytest.raises(ValueError, match="policies must not be empty"):
+        plot_test_seed_trajectories([], "RandomStatic-v0", tmp_path / "e.png")
