@@ -255,6 +255,48 @@ def distance_findings(name: str, paper: PaperTable, found: Mapping[str, Mapping[
     return lines
 
 
+def mean_test_seed_success(result: Mapping[str, Any]) -> float:
+    """Mean over a result's runs of the final policy's success rate on the test seeds it was scored on."""
+    rates = [agent["final_success"] for agent in result["per_agent"]]
+    return sum(rates) / len(rates)
+
+
+def controller_success_rate(scenario: str, seeds: Sequence[int]) -> float:
+    """Success rate of the privileged scripted ``AvoidanceController`` (it reads the true world) on ``seeds``."""
+    import gymnasium as gym
+
+    from auvbench.controllers import AvoidanceController
+    from auvbench.evaluate.rollout import run_episode
+
+    successes = 0
+    with gym.make(scenario) as env:
+        for seed in seeds:
+            controller = AvoidanceController()
+            successes += run_episode(env, lambda _obs, c=controller: c(env.unwrapped), seed).success
+    return successes / len(seeds)
+
+
+def random_findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[str]:
+    """The random scenarios: each method's test-seed success rate beside the scripted controller's."""
+    lines = []
+    for scenario in RANDOM_SCENARIOS:
+        found = {m: r for m, r in results.get(scenario, {}).items() if m in METHODS}
+        if not found:
+            continue
+        first = next(iter(found.values()))
+        seeds = first["evaluation"]["seeds"]
+        rates = {m: mean_test_seed_success(r) for m, r in found.items()}
+        best = max(rates, key=rates.get)
+        lines.append(
+            f"{scenario.split('/')[-1]} (not in the paper): mean success rate over runs on the {len(seeds)} held-out "
+            "test seeds, "
+            + "; ".join(f"{label(m)} {rate:.2f} ({found[m]['metrics']['n_runs']} runs)" for m, rate in rates.items())
+            + f". Best: {label(best)}. The privileged scripted controller (auvbench.controllers.AvoidanceController, "
+            f"which reads the true world) reaches {controller_success_rate(scenario, seeds):.2f} on the same seeds."
+        )
+    return lines
+
+
 def ablation_findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[str]:
     """How the ablations compare with ET-SAC-ERE on the same scenario, in success rate."""
     lines = []
@@ -472,8 +514,7 @@ def headline_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> st
             if result is None:
                 cells.append("–")
                 continue
-            rates = [agent["final_success"] for agent in result["per_agent"]]
-            cells.append(f"{sum(rates) / len(rates):.2f} ({len(rates)} runs)")
+            cells.append(f"{mean_test_seed_success(result):.2f} ({len(result['per_agent'])} runs)")
         rows.append(f"| {label(method)} | " + " | ".join(cells) + " |")
     note = (
         "Successful runs of the final deterministic policy, ours (the paper's Tables 1-3 in brackets); on the "
@@ -534,7 +575,7 @@ def render(
         ]
     out += ["", "## Successes at a glance", "", HEADLINE_START, headline_table(results), HEADLINE_END]
     out += ["", "## What reproduces and what does not", ""]
-    out += [f"- {line}" for line in findings(results) + ablation_findings(results)]
+    out += [f"- {line}" for line in findings(results) + random_findings(results) + ablation_findings(results)]
     out += [
         "",
         "Where the numbers differ from the paper, the likely reasons are ours to list, not yet tested: the "

@@ -174,3 +174,16 @@ def test_the_readme_block_between_the_markers_is_replaced_and_nothing_else():
     text = f"intro\n{report.HEADLINE_START}\nold table\n{report.HEADLINE_END}\nrest\n"
     replaced = report.replace_between_markers(text, "new | table")
     assert replaced == f"intro\n{report.HEADLINE_START}\nnew | table\n{report.HEADLINE_END}\nrest\n"
+
+
+def test_random_scenarios_are_compared_with_the_scripted_controller_on_the_same_seeds():
+    seeds = [10_000, 10_001]
+    result = {"evaluation": {"seeds": seeds}, "metrics": {"n_runs": 2}, "per_agent": [{"final_success": 0.5}] * 2}
+    lines = report.random_findings({"auvbench/RandomStatic-v0": {"et-sac": result}})
+    expected = report.controller_success_rate("auvbench/RandomStatic-v0", seeds)
+    assert lines == [
+        "RandomStatic-v0 (not in the paper): mean success rate over runs on the 2 held-out test seeds, ET-SAC 0.50 "
+        "(2 runs). Best: ET-SAC. The privileged scripted controller (auvbench.controllers.AvoidanceController, "
+        f"which reads the true world) reaches {expected:.2f} on the same seeds."
+    ]
+    assert expected == 1.0  # the controller solves both layouts (tests/test_env.py: >= 90 of the first 100)
