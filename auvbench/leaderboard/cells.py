@@ -39,6 +39,14 @@ def interval(block: Mapping[str, Any], digits: int = 2) -> str:
     return f"{block['value']:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
+def success_text(entry: Entry) -> str:
+    """``2/3`` successful runs, or on a random scenario the mean test-seed success rate, ``87% of seeds``."""
+    metrics = entry["metrics"]
+    if entry["scenario"]["randomised"]:
+        return f"{100 * metrics['mean_final_success']:.0f}% of seeds"
+    return f"{metrics['success_count']}/{metrics['n_runs']}"
+
+
 def min_distance_text(entry: Entry) -> str:
     """The ranking distance, followed by the per-obstacle means when there are several obstacles."""
     metrics = entry["metrics"]
@@ -72,8 +80,9 @@ COLUMNS: tuple[Column, ...] = (
         "Rank",
         lambda e: DASH if e["rank"] is None else str(e["rank"]),
         lambda e: e["rank"],
-        "Rank within the task: success count (more is better), then minimum distance (larger is "
-        "better; clearance on random scenarios), then steps to convergence (fewer is better)",
+        "Rank within the task: success count (success rate on random scenarios; more is better), then "
+        "minimum distance (larger is better; clearance on random scenarios), then steps to convergence "
+        "(fewer is better)",
     ),
     Column(
         "method",
@@ -92,9 +101,10 @@ COLUMNS: tuple[Column, ...] = (
     Column(
         "success",
         "Success",
-        lambda e: f"{e['metrics']['success_count']}/{e['metrics']['n_runs']}",
-        lambda e: e["metrics"]["success_count"],
-        "Runs whose final deterministic policy succeeds, of the runs submitted (more is better)",
+        success_text,
+        lambda e: e["metrics"]["mean_final_success"] if e["scenario"]["randomised"] else e["metrics"]["success_count"],
+        "Runs whose final deterministic policy succeeds, of the runs submitted; on random scenarios the mean "
+        "over runs of the success rate on the test seeds (more is better)",
     ),
     Column(
         "min_distance",

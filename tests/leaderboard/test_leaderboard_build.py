@@ -166,24 +166,30 @@ def test_a_version_bump_retires_old_entries(repo, make_submission):
     )
 
 
-def test_random_scenarios_rank_by_clearance(repo, make_submission):
-    def random_scenario(clearance):
+def test_random_scenarios_rank_by_success_rate_then_clearance(repo, make_submission):
+    def random_scenario(rates, clearance):
         def edit(data):
-            data["result"]["scenario"].update(id="auvbench/RandomStatic-v0", name="RandomStatic", randomised=True)
-            data["result"]["metrics"].update(mean_min_distance=None, mean_min_clearance=clearance)
+            result = data["result"]
+            result["scenario"].update(id="auvbench/RandomStatic-v0", name="RandomStatic", randomised=True)
+            result["metrics"].update(mean_min_distance=None, mean_min_clearance=clearance, success_count=0)
+            for agent, rate in zip(result["per_agent"], rates, strict=True):
+                agent["final_success"] = rate
 
         return edit
 
-    make_submission("Close", edit=random_scenario(2.0))
-    make_submission("Wide", edit=random_scenario(3.5))
-    make_submission("Unknown", edit=random_scenario(None))
+    make_submission("Close", edit=random_scenario([0.9, 0.8, 1.0], 2.0))  # none at 100%: success_count 0 for all
+    make_submission("Wide", edit=random_scenario([0.5, 0.4, 0.6], 3.5))
+    make_submission("Unknown", edit=random_scenario([0.5, 0.4, 0.6], None))
     entries = build_leaderboard(repo, REGISTRY)["entries"]
-    assert [(e["method"]["name"], e["rank"], e["metrics"]["min_distance"]) for e in entries] == [
-        ("Wide", 1, None),
-        ("Close", 2, None),
-        ("Unknown", 3, None),
+    assert [(e["method"]["name"], e["rank"], e["metrics"]["mean_final_success"]) for e in entries] == [
+        ("Close", 1, 0.9),
+        ("Wide", 2, 0.5),
+        ("Unknown", 3, 0.5),
     ]
-    assert "| 1 | Wide | 2/3 | — | 3.50 | 2000 |" in plan(repo, REGISTRY).outputs[README]
+    assert {e["scenario"]["randomised"] for e in entries} == {True}
+    readme = plan(repo, REGISTRY).outputs[README]
+    assert "| 1 | Close | 90% of seeds | — | 2.00 | 2000 |" in readme
+    assert "| 2 | Wide | 50% of seeds | — | 3.50 | 2000 |" in readme
 
 
 def test_env_kwargs_make_a_separate_task(repo, make_submission):
