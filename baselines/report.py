@@ -224,7 +224,27 @@ def findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> list[str
                 + (" (so far, with fewer runs than the paper's 3)." if partial else ".")
             )
         lines += distance_findings(name, paper, found)
+        if scenario == "auvbench/SingleObstacle-v0":
+            lines += convergence_findings(name, found)
     return lines
+
+
+def convergence_findings(name: str, found: Mapping[str, Mapping[str, Any]]) -> list[str]:
+    """The paper's Figure 7 claim on SingleObstacle: ET-SAC-ERE converges about 10,000 steps before ET-SAC."""
+    if "et-sac" not in found or "et-sac-ere" not in found:
+        return []
+    ere = found["et-sac-ere"]["metrics"]["median_steps_to_convergence"]
+    sac = found["et-sac"]["metrics"]["median_steps_to_convergence"]
+    if ere is None or sac is None:
+        verdict = "cannot be checked: a median run never converged"
+    elif ere < sac:
+        verdict = f"reproduces: ET-SAC-ERE's median is {sac - ere:,.0f} steps earlier"
+    else:
+        verdict = f"does not reproduce: ET-SAC-ERE's median is {ere - sac:,.0f} steps later"
+    return [
+        f"{name}: the paper's Figure 7 has ET-SAC-ERE converge about 10,000 steps before ET-SAC; median steps to "
+        f"convergence, ours: ET-SAC-ERE {_steps(ere)}, ET-SAC {_steps(sac)}; the claim {verdict}."
+    ]
 
 
 def distance_findings(name: str, paper: PaperTable, found: Mapping[str, Mapping[str, Any]]) -> list[str]:

@@ -187,3 +187,13 @@ def test_random_scenarios_are_compared_with_the_scripted_controller_on_the_same_
         f"which reads the true world) reaches {expected:.2f} on the same seeds."
     ]
     assert expected == 1.0  # the controller solves both layouts (tests/test_env.py: >= 90 of the first 100)
+
+
+def test_the_convergence_claim_of_figure_7_is_checked_from_the_medians():
+    def claim(ere, sac):
+        found = {m: {"metrics": {"median_steps_to_convergence": v}} for m, v in (("et-sac-ere", ere), ("et-sac", sac))}
+        return report.convergence_findings("S", found)[0]
+
+    assert "reproduces: ET-SAC-ERE's median is 10,000 steps earlier" in claim(2e4, 3e4)
+    assert "does not reproduce: ET-SAC-ERE's median is 5,000 steps later" in claim(3e4, 2.5e4)
+    assert "cannot be checked" in claim(None, 3e4)
