@@ -14,8 +14,36 @@ import gymnasium as gym
 
 from auvbench.evaluate.loading import load_agent
 from auvbench.evaluate.result import AgentInfo, build_result
-from auvbench.evaluate.rollout import evaluate_policy, resolve_seeds
+from auvbench.evaluate.rollout import AgentEvaluation, Policy, evaluate_policy, resolve_seeds
 from auvbench.scenarios import Scenario, get
+
+
+def evaluate_agent(
+    policy: Policy,
+    scenario: Scenario,
+    *,
+    seeds: Sequence[int],
+    env_kwargs: Mapping[str, Any],
+    deterministic: bool = True,
+    progress: bool = False,
+    label: str | None = None,
+) -> AgentEvaluation:
+    """One loaded agent's episodes on ``seeds``, the way every agent file is scored.
+
+    The evaluator and the leaderboard's re-evaluation both come through here, so that a claim and its check
+    take the same code path: random scenarios run batched (the policy maps a batch of observations at once).
+    Batched and single-env rollouts agree to float32 rounding, not bit for bit, which is why they must not mix.
+    """
+    return evaluate_policy(
+        policy,
+        scenario,
+        seeds=seeds,
+        env_kwargs=env_kwargs,
+        deterministic=deterministic,
+        progress=progress,
+        label=label,
+        batched=True,
+    )
 
 
 def evaluate_agent_files(
@@ -50,14 +78,13 @@ def evaluate_agent_files(
     env.close()
     agents = [load_agent(path, observation_space, action_space, algo=algo, trust=trust) for path in agent_paths]
     evaluations = [
-        evaluate_policy(
+        evaluate_agent(
             agent.policy,
             resolved,
             seeds=chosen,
             env_kwargs=kwargs,
             progress=progress,
             label=f"{Path(agent.path).name} ({i + 1}/{len(agents)})",
-            batched=True,
         )
         for i, agent in enumerate(agents)
     ]

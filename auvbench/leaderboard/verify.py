@@ -146,7 +146,8 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
     """
     import gymnasium as gym
 
-    from auvbench.evaluate import build_result, evaluate_policy, load_agent
+    from auvbench.evaluate import build_result, load_agent
+    from auvbench.evaluate.agents import evaluate_agent
     from auvbench.evaluate.result import AgentInfo, dumps_result
     from auvbench.scenarios import get
 
@@ -163,13 +164,12 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
             resolve_inside(root, agent["path"]), observation_space, action_space, algo=agent.get("algo")
         )
         evaluations.append(
-            evaluate_policy(
+            evaluate_agent(
                 loaded.policy,
                 scenario,
                 seeds=evaluation["seeds"],
                 env_kwargs=env_kwargs,
                 deterministic=evaluation["deterministic"],
-                progress=False,
             )
         )
         infos.append(AgentInfo(agent["path"], loaded.sha256, loaded.algo))

@@ -168,3 +168,20 @@ def test_import_is_light() -> None:
     code = "import sys, auvbench.evaluate; print(sorted({'torch', 'matplotlib', 'tqdm'} & set(sys.modules)))"
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=60)
     assert done.stdout.strip() == "[]", done.stderr
+
+
+@pytest.mark.parametrize("scenario", ["auvbench/RandomDynamic-v0", "auvbench/MultiObstacle-v0"])
+def test_the_leaderboards_re_evaluation_reproduces_the_evaluator_exactly(agent_zips, scenario, monkeypatch) -> None:
+    """verify re-runs the evaluator's own code path (batched on random scenarios): every number agrees."""
+    from auvbench.evaluate import evaluate_agent_files
+    from auvbench.evaluate.result import dumps_result
+    from auvbench.leaderboard.verify import EXACT, compare, reevaluate
+
+    agent = agent_zips["sac_64x64"]
+    monkeypatch.chdir(agent.parent)
+    episodes = 12 if "Random" in scenario else None
+    claimed = json.loads(dumps_result(evaluate_agent_files([agent.name], scenario, n_episodes=episodes,
+                                                           progress=False, log_paths=())))  # fmt: skip
+    recomputed = reevaluate(claimed, agent.parent)
+    for block in ("metrics", "per_agent"):
+        assert compare(claimed[block], recomputed[block], EXACT, block) == []
