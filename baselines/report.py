@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from auvbench.leaderboard.build import mean_final_success
 from baselines.reference import DISPLAY_NAMES, RESULTS
 from baselines.reference_plan import (
     ABLATED_METHOD,
@@ -275,12 +276,6 @@ def distance_findings(name: str, paper: PaperTable, found: Mapping[str, Mapping[
     return lines
 
 
-def mean_test_seed_success(result: Mapping[str, Any]) -> float:
-    """Mean over a result's runs of the final policy's success rate on the test seeds it was scored on."""
-    rates = [agent["final_success"] for agent in result["per_agent"]]
-    return sum(rates) / len(rates)
-
-
 def controller_success_rate(scenario: str, seeds: Sequence[int]) -> float:
     """Success rate of the privileged scripted ``AvoidanceController`` (it reads the true world) on ``seeds``."""
     import gymnasium as gym
@@ -305,7 +300,7 @@ def random_findings(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> l
             continue
         first = next(iter(found.values()))
         seeds = first["evaluation"]["seeds"]
-        rates = {m: mean_test_seed_success(r) for m, r in found.items()}
+        rates = {m: mean_final_success(r["per_agent"]) for m, r in found.items()}
         best = max(rates, key=rates.get)
         lines.append(
             f"{scenario.split('/')[-1]} (not in the paper): mean success rate over runs on the {len(seeds)} held-out "
@@ -534,7 +529,7 @@ def headline_table(results: Mapping[str, Mapping[str, Mapping[str, Any]]]) -> st
             if result is None:
                 cells.append("–")
                 continue
-            cells.append(f"{mean_test_seed_success(result):.2f} ({len(result['per_agent'])} runs)")
+            cells.append(f"{mean_final_success(result['per_agent']):.2f} ({len(result['per_agent'])} runs)")
         rows.append(f"| {label(method)} | " + " | ".join(cells) + " |")
     note = (
         "Successful runs of the final deterministic policy, ours (the paper's Tables 1-3 in brackets); on the "
