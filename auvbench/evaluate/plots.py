@@ -66,6 +66,15 @@ def method_label(result: Mapping[str, Any]) -> str:
     return "+".join(algos) or "agent"
 
 
+def episode_outcome(success: bool, collision: bool, out_of_bounds: bool) -> str:
+    """How an episode ended, as the trajectory legends name it."""
+    if success:
+        return "success"
+    if collision:
+        return "collision"
+    return "out of bounds" if out_of_bounds else "time out"
+
+
 def run_label(index: int, agent_path: str | Path) -> str:
     """``run i: <folder>`` for ``<folder>/agent.zip``, else ``run i: <file name without .zip>`` (i from 1)."""
     path = Path(agent_path)
@@ -109,13 +118,7 @@ def plot_trajectories(result: Mapping[str, Any], path: str | Path) -> Path:
     for i, (label, agent) in enumerate(zip(_run_labels(result), result["per_agent"], strict=True)):
         episode = agent["episodes"][0]
         xs, ys = zip(*episode["trajectory"]["positions"], strict=True)
-        outcome = (
-            "success"
-            if episode["success"]
-            else "collision"
-            if episode["collision"]
-            else ("out of bounds" if episode["out_of_bounds"] else "time out")
-        )
+        outcome = episode_outcome(episode["success"], episode["collision"], episode["out_of_bounds"])
         ax.plot(xs, ys, linewidth=1.5, color=_run_color(i), label=f"{label} ({outcome})")
     handles, labels = ax.get_legend_handles_labels()
     from matplotlib.lines import Line2D

@@ -15,21 +15,13 @@ from typing import Any
 
 import gymnasium as gym
 
-from auvbench.evaluate.plots import _figure, _run_color, _save
+from auvbench.evaluate.plots import _figure, _run_color, _save, episode_outcome
 from auvbench.evaluate.rollout import Policy, run_episode
 from auvbench.render import draw_layout
 from auvbench.scenarios import TEST_SEEDS, Scenario, get
 
 DEFAULT_PANELS = 3
 """Test seeds drawn by default: 10000, 10001, 10002."""
-
-
-def _outcome(record: Any) -> str:
-    if record.success:
-        return "success"
-    if record.collision:
-        return "collision"
-    return "out of bounds" if record.out_of_bounds else "time out"
 
 
 def plot_test_seed_trajectories(
@@ -55,14 +47,11 @@ def plot_test_seed_trajectories(
             ax = figure.add_subplot(1, len(chosen), column + 1)
             records = [(label, run_episode(env, policy, seed)) for label, policy in policies]
             layout = env.unwrapped.layout
-            first = records[0][1]
-            draw_layout(ax, layout, [tuple(p) for p in first.obstacle_positions[0]])
-            for j, obstacle in enumerate(layout.obstacles):
-                if obstacle.motion is not None:
-                    ax.plot(*first.obstacle_positions[:, j].T, color="0.5", linestyle=":", linewidth=1)
+            draw_layout(ax, layout, [tuple(p) for p in records[0][1].obstacle_positions[0]])  # dots moving tracks
             ax.plot(*layout.start[:2], marker="o", color="black", markersize=4)
             for i, (label, record) in enumerate(records):
-                ax.plot(*record.positions.T, linewidth=1.4, color=_run_color(i), label=f"{label} ({_outcome(record)})")
+                outcome = episode_outcome(record.success, record.collision, record.out_of_bounds)
+                ax.plot(*record.positions.T, linewidth=1.4, color=_run_color(i), label=f"{label} ({outcome})")
             ax.set_title(f"test seed {seed}", fontsize=10)
             ax.legend(loc="upper left", fontsize=7)
     finally:
