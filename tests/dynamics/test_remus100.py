@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from auvbench.dynamics import Remus100Params, VehicleState, get_model
+from auvbench.dynamics import Remus100Params, VehicleModel, VehicleState, get_model, remus100
 from auvbench.dynamics.behaviour import drift, run, steady_speed, steady_turn
 from auvbench.dynamics.remus100 import crossflow_integrals, derivatives
 
@@ -60,10 +60,9 @@ def test_crossflow_branches_meet_where_the_flow_sign_change_reaches_the_hull_end
     assert inside == pytest.approx(outside, rel=1e-9)
 
 
-# SPEC §2 says "about 17 m" and "about 21 m": the 6-DOF model these come from adds roll and
-# pitch couplings, a strip sum of the cross-flow drag (21 strips of L/20, 5 % more hull than L)
-# and, in MSS, a propeller whose thrust changes with speed; 15 % covers such differences while still
-# catching a wrong sign, a missing term or a factor of 2 in any force.
+# SPEC §2 says "about 17 m" and "about 21 m": 15 % is loose on purpose (it still catches a wrong sign,
+# a missing term or a factor of 2 in any force). What separates this model from Fossen's 6-DOF figures
+# is measured, and held much tighter, by the tests after this one.
 @pytest.mark.parametrize(("rudder_deg", "expected_radius"), [(20.0, 17.0), (15.0, 21.0)])
 def test_steady_turning_radius(rudder_deg, expected_radius):
     radius = steady_turn(MODEL, rudder_deg)[2]
@@ -76,6 +75,99 @@ def test_steady_turning_radius(rudder_deg, expected_radius):
     # Algebraic circle fit: x^2 + y^2 = 2 a x + 2 b y + c.
     a, b, c = np.linalg.lstsq(np.stack([2 * xs, 2 * ys, np.ones_like(xs)], axis=1), xs**2 + ys**2, rcond=None)[0]
     assert math.sqrt(c + a * a + b * b) == pytest.approx(radius, rel=1e-3)
+
+
+# Fossen's 6-DOF REMUS 100 (Python Vehicle Simulator, vehicles/remus100.py, current code) in steady
+# turns, as the tracker issue quotes them (not re-run here): rudder deg -> (turning radius m, speed m/s).
+FOSSEN_6DOF_TURNS = {15.0: (20.91, 1.474), 20.0: (16.99, 1.459)}
+
+# This model's steady turns (300 s from straight cruise) when these tests were written, rudder deg ->
+# (radius m, speed m/s). Any change to the default dynamics moves them: update docs/dynamics.md with them.
+OUR_TURNS = {15.0: (19.875318, 1.4335566), 20.0: (16.168679, 1.4011797)}
+
+
+@pytest.mark.parametrize("rudder_deg", sorted(FOSSEN_6DOF_TURNS))
+def test_steady_turn_against_fossen_6dof(rudder_deg):
+    """Radius within 6 % and speed within 5 % of Fossen's 6-DOF figures.
+
+    Measured: radius -4.95 % (15 deg) and -4.83 % (20 deg), speed -2.74 % and -3.96 %. The radius gap is
+    the cross-flow quadrature: Fossen sums 21 strips of L/20 where this model integrates exactly, and
+    that alone makes the radius 6.5-6.7 % larger; his current code also drops the added-mass parts of
+    the surge/sway Coriolis terms that this model keeps (about -1 % on the radius). With both, this
+    3-DOF reduction is within 0.6 % of his radius (test_steady_turn_variants). Of the speed gap, the kept
+    added-mass Coriolis term X += m k2 v_r r (v_r r < 0 in a turn) costs 1.3-1.7 %; the other 1.4-2.2 %
+    is not separated here from what the reduction drops, and is likely this model's constant thrust
+    against his fixed-rpm propeller.
+    """
+    _, speed, radius = steady_turn(MODEL, rudder_deg)
+    fossen_radius, fossen_speed = FOSSEN_6DOF_TURNS[rudder_deg]
+    assert radius == pytest.approx(fossen_radius, rel=0.06)
+    assert speed == pytest.approx(fossen_speed, rel=0.05)
+    assert radius < fossen_radius and speed < fossen_speed  # the known direction of both gaps
+
+
+@pytest.mark.parametrize("rudder_deg", sorted(OUR_TURNS))
+def test_steady_turn_is_pinned(rudder_deg):
+    _, speed, radius = steady_turn(MODEL, rudder_deg)
+    assert (radius, speed) == pytest.approx(OUR_TURNS[rudder_deg], rel=1e-6)
+
+
+def _strip_sum_crossflow(v_r, r, half_length, half_length_cubed):
+    """Fossen's cross-flow quadrature: 21 points x_i = -L/2 + i L/20, each weighted L/20, both ends in full."""
+    dx = half_length / 10.0
+    i_y = i_n = 0.0
+    for i in range(21):
+        x = -half_length + i * dx
+        w = v_r + x * r
+        i_y += w * abs(w) * dx
+        i_n += x * w * abs(w) * dx
+    return i_y, i_n
+
+
+def test_strip_sum_overweights_the_hull_ends():
+    # Straight sideslip: the 21 strips see 21 L/20 = 1.05 L of hull. Sideslip with yaw and the flow
+    # one-signed along the hull: I_N = 2 v_r r int x^2 dx, and the strips sum x^2 as
+    # (L/20)^3 sum k^2 (k = -10..10) = 770/8000 L^3 against L^3/12, 15.5 % too much yaw damping.
+    h = P.length / 2.0
+    strips_y = _strip_sum_crossflow(0.1, 0.0, h, h**3)[0]
+    assert strips_y == pytest.approx(1.05 * crossflow_integrals(0.1, 0.0, h, h**3)[0], rel=1e-12)
+    strips_n = _strip_sum_crossflow(0.1, 0.05, h, h**3)[1]
+    assert strips_n == pytest.approx(770 / 8000 * 12 * crossflow_integrals(0.1, 0.05, h, h**3)[1], rel=1e-12)
+
+
+# Test-side variants of the equations, each one of Fossen's choices that this model does not make:
+# name -> (21-strip cross-flow sum, rigid-body-only surge/sway Coriolis, yaw damping faded with speed),
+# and the measured steady turns (radius 15 deg, radius 20 deg, speed 15 deg, speed 20 deg), m and m/s.
+# docs/dynamics.md ("Fidelity against Fossen's model") quotes this table.
+TURN_VARIANTS = {
+    "auvbench": ((False, False, False), (19.8753, 16.1687, 1.43356, 1.40118)),
+    "strip sum": ((True, False, False), (21.1634, 17.2469, 1.43736, 1.40616)),
+    "rigid-body Coriolis": ((False, True, False), (19.7044, 16.0132, 1.45185, 1.42482)),
+    "Fossen current": ((True, True, False), (20.9926, 17.0930, 1.45389, 1.42752)),
+    "faded yaw damping": ((False, False, True), (14.0854, 11.6953, 1.41309, 1.37729)),
+    "Fossen before 2024-02": ((True, False, True), (15.3702, 12.7703, 1.42055, 1.38651)),
+}
+
+
+@pytest.mark.parametrize("name", list(TURN_VARIANTS))
+def test_steady_turn_variants(name, monkeypatch):
+    (strips, rigid_body_coriolis, fade_yaw), expected = TURN_VARIANTS[name]
+    params = Remus100Params(fade_yaw_damping=fade_yaw)
+    c = params.coefficients()
+    if rigid_body_coriolis:
+        # Fossen zeroes the added-mass entries CA(1,6), CA(2,6): X += m v_r r, Y -= m u_r r remain.
+        c = c._replace(m11=params.mass, m22=params.mass)
+    if strips:
+        monkeypatch.setattr(remus100, "crossflow_integrals", _strip_sum_crossflow)
+    model = VehicleModel("remus100", params, remus100.step_kernel, remus100.step_batch, c)
+    turns = {deg: steady_turn(model, deg) for deg in (15.0, 20.0)}
+    measured = (turns[15.0][2], turns[20.0][2], turns[15.0][1], turns[20.0][1])
+    assert measured == pytest.approx(expected, rel=2e-5)
+    if name == "Fossen current":
+        # Both of Fossen's current choices in these 3-DOF equations: within 1 % (measured +0.40 %, +0.61 %)
+        # of his 6-DOF radius, so roll, pitch, heave and his propeller together move the radius by < 1 %.
+        for deg, (fossen_radius, _) in FOSSEN_6DOF_TURNS.items():
+            assert turns[deg][2] == pytest.approx(fossen_radius, rel=0.01)
 
 
 def test_tighter_rudder_turns_tighter():
