@@ -197,6 +197,23 @@ def compiled_vector_kernels() -> dict[str, Callable[..., None]] | None:
 
 
 @cache
+def compiled_layout_batch() -> Callable[..., None]:
+    """:func:`auvbench.scenarios.barrier_layouts.layout_batch` compiled by numba (the kernel and its helper
+    inlined), or the pure-Python function without numba; both give the same floats (tested)."""
+    from auvbench.scenarios import barrier_layouts
+
+    if not numba_available():
+        return barrier_layouts.layout_batch
+    import numba
+
+    module_globals = dict(vars(barrier_layouts))
+    for name in ("_draw", "layout_kernel"):
+        function = getattr(barrier_layouts, name)
+        module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
+    return numba.njit(cache=True)(_clone(barrier_layouts.layout_batch, module_globals, "layout_batch"))
+
+
+@cache
 def bound_kernel(model: VehicleModel, dt: float, substeps: int) -> Callable[..., tuple]:
     """``kernel(x, y, psi, u, v, r, delta, command_rad, current_x, current_y) -> state tuple``: the model's step
     kernel for ``dt`` and ``substeps``; with numba compiled with those constants bound (the same floats, checked

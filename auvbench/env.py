@@ -12,7 +12,7 @@ import numpy as np
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reward_constants
-from auvbench.observations import EventTriggeredObservation, make_observation
+from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
 from auvbench.world import World
@@ -114,9 +114,14 @@ class AUVEnv(gym.Env):
             self.scenario.random.n_obstacles[1] if self.scenario.random is not None else len(self.layout.obstacles)
         )
         self.observation_type = make_observation(
-            observation, obstacle_slots=obstacle_slots, max_obstacles=max_obstacles, sonar_rays=sonar_rays
+            observation,
+            obstacle_slots=obstacle_slots,
+            max_obstacles=max_obstacles,
+            sonar_rays=sonar_rays,
+            default_slots=self.scenario.observation_slots,
         )
         self.observation_space = self.observation_type.space()
+        self._blind = getattr(self.observation_type, "blind", False)
         self.action_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
         self.world = World(self.layout, self.model)
         self._fast = self._fast_constants()
@@ -165,6 +170,8 @@ class AUVEnv(gym.Env):
                 self.layout_seed,
                 self.np_random,
             )
+            if self._blind:
+                blind_out(obs)
         else:
             obs, reward, terminated, info = self._reference_step(command)
         world = self.world

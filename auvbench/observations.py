@@ -1,4 +1,8 @@
-"""Observation types, chosen by name (SPEC §3): ``et`` (the paper's, default), ``oracle`` and ``sonar``.
+"""Observation types, chosen by name (SPEC §3): ``et`` (the paper's, default), ``blind``, ``oracle`` and ``sonar``.
+
+``blind`` is the control for learned agents: the ``et`` observation with every obstacle field zeroed, so it
+is exactly what a policy that cannot sense can learn (the vehicle/target header is kept; the reward is not
+changed). A task measures avoidance only if agents trained on ``et`` beat their ``blind`` twins.
 
 Every type starts with the paper's vehicle/target header (Eq. 4): ``[psi/pi, oh/pi, dx/x_span, dy/y_span]``,
 where ``x_span``, ``y_span`` are the arena's extents (interpretation of the paper's "normalised" distances:
@@ -16,7 +20,7 @@ from gymnasium import spaces
 from auvbench import perception as pc
 from auvbench.world import World
 
-OBSERVATION_MODES = ("et", "oracle", "sonar")
+OBSERVATION_MODES = ("et", "blind", "oracle", "sonar")
 HEADER_SIZE = 4
 UNDETECTED_SLOT = (1.0, 1.0)  # Eq. 6-9 with E_d = 0: rho_max / rho_max and pi / pi
 
@@ -100,6 +104,21 @@ class EventTriggeredObservation:
         return _assemble(header(world), detected, self.slots)
 
 
+class BlindObservation(EventTriggeredObservation):
+    """The ``et`` observation with every obstacle field (Eq. 6-9's slots) zeroed: the blind control."""
+
+    blind = True
+
+    def observe(self, world: World, rng: np.random.Generator) -> np.ndarray:
+        return blind_out(super().observe(world, rng))
+
+
+def blind_out(observations: np.ndarray) -> np.ndarray:
+    """Zero the obstacle fields of ``et`` observations (one, or a batch along the first axis), in place."""
+    observations[..., HEADER_SIZE:] = 0.0
+    return observations
+
+
 class OracleObservation:
     """Every obstacle always visible (no E_d): surface distance normalised by the arena diagonal, bearing by pi,
     the ``slots`` nearest first; slots beyond the obstacle count read as undetected."""
@@ -174,8 +193,11 @@ def _assemble(head: list[float], slots: list[tuple[float, float]], count: int) -
     return np.array(head, dtype=np.float32)
 
 
-def make_observation(mode: str, *, obstacle_slots: int | None, max_obstacles: int, sonar_rays: int) -> ObservationType:
-    """The observation type named ``mode``; ``obstacle_slots`` defaults to 1 (et) or every obstacle (oracle)."""
+def make_observation(
+    mode: str, *, obstacle_slots: int | None, max_obstacles: int, sonar_rays: int, default_slots: int = 1
+) -> ObservationType:
+    """The observation type named ``mode``; ``obstacle_slots`` defaults to ``default_slots`` (et, blind: the
+    scenario's, 1 in the paper) or every obstacle (oracle)."""
     if mode not in OBSERVATION_MODES:
         raise ValueError(f"observation must be one of {OBSERVATION_MODES}, got {mode!r}")
     if obstacle_slots is not None and (
@@ -183,7 +205,9 @@ def make_observation(mode: str, *, obstacle_slots: int | None, max_obstacles: in
     ):
         raise ValueError(f"obstacle_slots must be an int >= 1, got {obstacle_slots!r}")
     if mode == "et":
-        return EventTriggeredObservation(obstacle_slots or 1)
+        return EventTriggeredObservation(obstacle_slots or default_slots)
+    if mode == "blind":
+        return BlindObservation(obstacle_slots or default_slots)
     if mode == "oracle":
         return OracleObservation(obstacle_slots or max(1, max_obstacles))
     if isinstance(sonar_rays, bool) or not isinstance(sonar_rays, int) or sonar_rays < 1:

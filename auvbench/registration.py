@@ -17,6 +17,6 @@ def register_envs() -> None:
             id=scenario.gym_id,
             entry_point="auvbench.env:AUVEnv",
             vector_entry_point="auvbench.vector_env:AUVVectorEnv",
-            kwargs={"scenario": scenario.name},
+            kwargs={"scenario": scenario.versioned_name},
             max_episode_steps=scenario.max_episode_steps,
         )

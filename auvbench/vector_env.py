@@ -41,7 +41,7 @@ from auvbench.accel import batch_stepper, compiled_vector_kernels
 from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
-from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation
+from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation, blind_out
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec
 from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
 
@@ -204,6 +204,7 @@ class AUVVectorEnv(VectorEnv):
         self._stuck = np.full(n, np.nan)
         self._needs_reset = np.zeros(n, dtype=bool)
         kind = self.observation_type
+        self._blind = getattr(kind, "blind", False)
         kernels = compiled_vector_kernels()
         self._post_step = None if kernels is None or isinstance(kind, SonarObservation) else kernels["post_step"]
         self._move_kernel = None if kernels is None else kernels["move_obstacles"]
@@ -278,6 +279,8 @@ class AUVVectorEnv(VectorEnv):
         self._needs_reset[indices] = False
         if self._post_step is None:
             self._observations[indices] = self._observe(indices)
+        if self._blind:
+            blind_out(self._observations)
         return self._observations.copy(), self._info(np.zeros(self.num_envs, dtype=bool), {})
 
     def _reset_envs(
@@ -350,6 +353,8 @@ class AUVVectorEnv(VectorEnv):
                 value[indices] = 0.0
         if self._post_step is None:
             self._observations = self._observe(slice(None))
+        if self._blind:
+            blind_out(self._observations)
         info = self._info(ended, terms)
         if resetting is not None:
             self._needs_reset = ended

@@ -8,8 +8,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from auvbench.scenarios import barrier_layouts, random_layouts
+from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig
 from auvbench.scenarios.paper import DYNAMIC_OBSTACLE, MULTI_OBSTACLE, SINGLE_OBSTACLE
-from auvbench.scenarios.random_layouts import RandomLayoutConfig, generate
+from auvbench.scenarios.random_layouts import RandomLayoutConfig
 from auvbench.scenarios.spec import ScenarioSpec
 
 NAMESPACE = "auvbench"
@@ -23,7 +25,9 @@ class Scenario:
     version: int
     description: str
     fixed: ScenarioSpec | None = None
-    random: RandomLayoutConfig | None = None
+    random: RandomLayoutConfig | BarrierLayoutConfig | None = None
+    observation_slots: int = 1  # the et observation's default obstacle_slots (the paper's is 1)
+    track: str = "paper"  # the leaderboard track: "paper" (reproduction), "v0-random" (frozen) or "main"
 
     def __post_init__(self) -> None:
         if (self.fixed is None) == (self.random is None):
@@ -49,8 +53,10 @@ class Scenario:
         """The layout of an episode; fixed scenarios ignore the seed."""
         if self.fixed is not None:
             return self.fixed
+        if isinstance(self.random, BarrierLayoutConfig):
+            return barrier_layouts.generate(self.random, self.name, seed)
         assert self.random is not None
-        return generate(self.random, self.name, seed)
+        return random_layouts.generate(self.random, self.name, seed)
 
 
 _STATIC = RandomLayoutConfig()
@@ -64,15 +70,32 @@ _HARD = {
     "rudder_failure_factor": 0.6,
 }
 
+_BARRIER_STATIC = BarrierLayoutConfig()
+# A weakened rudder (a 28 m turning radius) and the current's drift need room: gaps stay 8 m farther from the edges.
+# The mover is slower and not timed to meet the vehicle (with an on-time mover the privileged controller fell to 82%).
+_BARRIER_HARD = {**_HARD, "gap_centre": (-16.0, 16.0), "gap_shift": 20.0, "mover_speed": (0.2, 0.4), "mover_miss": 20.0}
+_BARRIER_DYNAMIC = BarrierLayoutConfig(n_movers=1)
+_V1_SLOTS = 4  # a wall's gap shows as the space between the nearest detected obstacles
+
 _SCENARIOS = (
     Scenario("SingleObstacle", 0, "Paper Table 1: one static obstacle at (45, 0).", fixed=SINGLE_OBSTACLE),
     Scenario(
         "MultiObstacle", 0, "Paper Table 2: three static obstacles across the straight line.", fixed=MULTI_OBSTACLE
     ),
     Scenario("DynamicObstacle", 0, "Paper Table 3: one static and two moving obstacles.", fixed=DYNAMIC_OBSTACLE),
-    Scenario("RandomStatic", 0, "1-6 static obstacles of radius 1-3 m, sensor range 25 m.", random=_STATIC),
     Scenario(
-        "RandomDynamic", 0, "1-6 obstacles, about half moving at up to 0.8 m/s, sensor range 25 m.", random=_DYNAMIC
+        "RandomStatic",
+        0,
+        "1-6 static obstacles of radius 1-3 m, sensor range 25 m.",
+        random=_STATIC,
+        track="v0-random",
+    ),
+    Scenario(
+        "RandomDynamic",
+        0,
+        "1-6 obstacles, about half moving at up to 0.8 m/s, sensor range 25 m.",
+        random=_DYNAMIC,
+        track="v0-random",
     ),
     Scenario(
         "RandomStaticHard",
@@ -80,24 +103,68 @@ _SCENARIOS = (
         "RandomStatic with current 0.1-0.3 m/s, sensor noise, a one-step action "
         "delay and a rudder weakened to 60% from a random step.",
         random=RandomLayoutConfig(**_HARD),
+        track="v0-random",
     ),
     Scenario(
         "RandomDynamicHard",
         0,
         "RandomDynamic with the perturbations of RandomStaticHard.",
         random=RandomLayoutConfig(moving_probability=0.5, **_HARD),
+        track="v0-random",
+    ),
+    Scenario(
+        "RandomStatic",
+        1,
+        "Random start, heading and target; two walls across a 60 m channel, one gap each at a random place.",
+        random=_BARRIER_STATIC,
+        observation_slots=_V1_SLOTS,
+        track="main",
+    ),
+    Scenario(
+        "RandomDynamic",
+        1,
+        "RandomStatic-v1 with an obstacle patrolling across the channel between the walls at 0.4-0.8 m/s, "
+        "timed to cross the gap-to-gap line when the vehicle gets there.",
+        random=_BARRIER_DYNAMIC,
+        observation_slots=_V1_SLOTS,
+        track="main",
+    ),
+    Scenario(
+        "RandomStaticHard",
+        1,
+        "RandomStatic-v1 with the perturbations of RandomStaticHard-v0.",
+        random=BarrierLayoutConfig(**_BARRIER_HARD),
+        observation_slots=_V1_SLOTS,
+        track="main",
+    ),
+    Scenario(
+        "RandomDynamicHard",
+        1,
+        "RandomDynamic-v1 with the perturbations of RandomStaticHard-v0.",
+        random=BarrierLayoutConfig(n_movers=1, **_BARRIER_HARD),
+        observation_slots=_V1_SLOTS,
+        track="main",
     ),
 )
 
-_BY_NAME = {s.name: s for s in _SCENARIOS}
+_BY_VERSIONED_NAME = {s.versioned_name: s for s in _SCENARIOS}
+_LATEST = {s.name: s for s in sorted(_SCENARIOS, key=lambda s: s.version)}
 
+_V1_WHY = (
+    "v1: a new layout family (auvbench 0.2.0). In v0 the start, heading and target never move and the obstacles "
+    "stay near the x axis, so a fixed detour that never reads an obstacle reached the target on 92-94% of the "
+    "held-out layouts; v1 randomises start, heading and target and blocks the channel with walls whose gaps "
+    "lie at random places, so the route has to be found by sensing. v0 stays registered and frozen."
+)
 VERSION_HISTORY: dict[str, list[str]] = {
-    s.versioned_name: ["v0: initial release (auvbench 0.1.0)."] for s in _SCENARIOS
+    s.versioned_name: ["v0: initial release (auvbench 0.1.0)."] if s.version == 0 else [_V1_WHY] for s in _SCENARIOS
 }
 """Per versioned name, what each version changed."""
 
 PAPER_SCENARIOS = ("SingleObstacle-v0", "MultiObstacle-v0", "DynamicObstacle-v0")
 RANDOM_SCENARIOS = ("RandomStatic-v0", "RandomDynamic-v0")
+MAIN_TRACK = ("RandomStatic-v1", "RandomDynamic-v1", "RandomStaticHard-v1", "RandomDynamicHard-v1")
+"""The leaderboard's main track: the v1 random scenarios, which a blind route cannot solve."""
 
 
 def names() -> list[str]:
@@ -106,12 +173,13 @@ def names() -> list[str]:
 
 
 def get(name: str) -> Scenario:
-    """Look a scenario up by ``"SingleObstacle"``, ``"SingleObstacle-v0"`` or ``"auvbench/SingleObstacle-v0"``."""
+    """Look a scenario up by ``"RandomStatic-v0"`` or ``"auvbench/RandomStatic-v0"``; a bare name such as
+    ``"RandomStatic"`` gives its newest version, as ``gymnasium.make`` does."""
     if not isinstance(name, str):
         raise TypeError(f"scenario name must be a string, got {type(name).__name__}")
     bare = name.removeprefix(f"{NAMESPACE}/")
     base, _, version = bare.partition("-v")
-    scenario = _BY_NAME.get(base)
-    if scenario is None or (version and version != str(scenario.version)):
+    scenario = _BY_VERSIONED_NAME.get(bare) if version else _LATEST.get(base)
+    if scenario is None:
         raise KeyError(f"unknown scenario {name!r}; registered: {names()}")
     return scenario
