@@ -207,7 +207,7 @@ def compiled_layout_batch() -> Callable[..., None]:
     import numba
 
     module_globals = dict(vars(barrier_layouts))
-    for name in ("_draw", "layout_kernel"):
+    for name in ("_draw", "straight_path_y", "layout_kernel"):
         function = getattr(barrier_layouts, name)
         module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
     return numba.njit(cache=True)(_clone(barrier_layouts.layout_batch, module_globals, "layout_batch"))

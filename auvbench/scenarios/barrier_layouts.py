@@ -54,8 +54,8 @@ SCALAR_COLUMNS = (
 
 # Fixed draw slots (indices into the 128 uniforms of a seed).
 _U_START_Y, _U_HEADING, _U_TARGET_X, _U_TARGET_Y, _U_FIRST_X, _U_SPACING = 0, 1, 2, 3, 4, 5
-_U_CURRENT_SPEED, _U_CURRENT_DIRECTION, _U_FAILURE, _U_PLUG = 6, 7, 8, 9
-_U_PLUG_RADIUS = 124
+_U_CURRENT_SPEED, _U_CURRENT_DIRECTION, _U_FAILURE = 6, 7, 8
+_U_PLUGS = 124  # per plug: distance past its wall, radius
 _U_BARRIERS = 10  # per barrier: gap centre, gap width
 _U_MOVERS = 16  # per mover: radius, speed, half length, crossing offset, direction, x offset
 _U_WALLS = 40  # per barrier, per wall obstacle: radius, x jitter
@@ -84,14 +84,14 @@ class BarrierLayoutConfig:
     gap_centre: tuple[float, float] = (-24.0, 24.0)
     gap_shift: float = 24.0  # a gap lies within this far across of the previous gap (the start, for the first)
     gap_width: tuple[float, float] = (10.0, 13.0)
-    plug_radius: tuple[float, float] = (2.0, 3.0)  # the obstacle on the start-target line between walls 1 and 2
-    plug_distance: tuple[float, float] = (13.0, 17.0)  # its distance along x past wall 1 (clear of wall 1)
+    plug_radius: tuple[float, float] = (3.0, 4.0)  # the obstacles on the start-target line past each wall but the last
+    plug_distance: tuple[float, float] = (14.0, 18.0)  # their distance along x past their wall (clear of it)
     radius: tuple[float, float] = (5.0, 7.0)  # wall obstacles
     jitter: float = 1.5  # wall obstacles' centres stray up to this far along x from the wall line
     overlap: float = 1.0  # adjacent collision circles of a wall overlap by this much: no route slips between
     n_movers: int = 0  # obstacles patrolling across the channel between consecutive walls
     mover_radius: tuple[float, float] = (1.5, 2.5)
-    mover_speed: tuple[float, float] = (0.3, 0.6)
+    mover_speed: tuple[float, float] = (0.3, 0.5)
     mover_half_length: tuple[float, float] = (15.0, 25.0)
     mover_miss: float = 8.0  # its crossing point lies up to this far across from the gap-to-gap line
     sensor_range: float = 25.0
@@ -117,7 +117,8 @@ class BarrierLayoutConfig:
     def n_obstacles(self) -> tuple[int, int]:
         """Fewest and most obstacles a layout can hold (the batched env pads to the most)."""
         per_barrier = max_wall_obstacles(self)
-        return (2 * self.n_barriers + 1 + self.n_movers, self.n_barriers * per_barrier + 1 + self.n_movers)
+        plugs = max(self.n_barriers - 1, 1)
+        return (2 * self.n_barriers + plugs + self.n_movers, self.n_barriers * per_barrier + plugs + self.n_movers)
 
     @property
     def moving_probability(self) -> float:
@@ -201,6 +202,36 @@ def _draw(p: np.ndarray, at: int, u: float) -> float:
     return p[at] + (p[at + 1] - p[at]) * u
 
 
+STRAIGHT_TURN_RATE = 1.5 / 17.0  # rad/s: cruise speed over the REMUS 100's full-rudder turning radius
+STRAIGHT_DT = 0.5  # s
+
+
+def straight_path_y(
+    x: float,
+    y: float,
+    heading: float,
+    target_x: float,
+    target_y: float,
+    at_x: float,
+    speed: float,
+    current_speed: float,
+    current_direction: float,
+) -> float:
+    """Where (y) a vehicle steering straight at the target crosses ``at_x``: a unicycle at ``speed`` whose
+    turn rate, at most the full-rudder rate, follows ``3 x heading error``, drifting with the current. An
+    approximation of line-of-sight guidance of the REMUS 100 (within a few metres: the plugs are that wide)."""
+    drift_x = current_speed * math.cos(current_direction)
+    drift_y = current_speed * math.sin(current_direction)
+    for _ in range(2000):
+        if x >= at_x:
+            break
+        error = (math.atan2(target_y - y, target_x - x) - heading + math.pi) % (2.0 * math.pi) - math.pi
+        heading += STRAIGHT_DT * STRAIGHT_TURN_RATE * max(-1.0, min(1.0, 3.0 * error))
+        x += STRAIGHT_DT * (speed * math.cos(heading) + drift_x)
+        y += STRAIGHT_DT * (speed * math.sin(heading) + drift_y)
+    return y
+
+
 def layout_kernel(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: np.ndarray) -> None:
     """One layout from its uniforms ``u`` and the config vector ``p``, into ``obstacles`` (rows of
     :data:`OBSTACLE_COLUMNS`) and ``scalars`` (:data:`SCALAR_COLUMNS`). Plain loops over floats, so numba
@@ -256,15 +287,25 @@ def layout_kernel(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: 
                 previous_x, previous_y, previous_reach = x, y, reach
                 if (direction < 0.0 and y - reach <= y_min) or (direction > 0.0 and y + reach >= y_max):
                     break
-    # The plug: an obstacle on the start-target line between the first two walls, so that a vehicle going
-    # straight at the target collides even where the first gap happens to lie on that line.
-    plug_x = barrier_xs[0] + _draw(p, P_PLUG_DISTANCE, u[_U_PLUG])
-    obstacles[count, 0] = plug_x
-    obstacles[count, 1] = start_y + (plug_x - start_x) / (target_x - start_x) * (target_y - start_y)
-    obstacles[count, 2] = _draw(p, P_PLUG_RADIUS, u[_U_PLUG_RADIUS])
-    for column in range(3, 10):
-        obstacles[count, column] = 0.0
-    count += 1
+    # The plugs: obstacles past every wall but the last, so that a vehicle going straight at the target
+    # collides even where the gaps happen to lie on its path. The first stands on the start-target line; the
+    # last on the path that line-of-sight guidance from the turned start flies (:func:`straight_path_y`).
+    current_speed = _draw(p, P_CURRENT, u[_U_CURRENT_SPEED])
+    current_direction = -math.pi + 2.0 * math.pi * u[_U_CURRENT_DIRECTION]
+    plugs = max(n_barriers - 1, 1)
+    for b in range(plugs):
+        plug_x = barrier_xs[b] + _draw(p, P_PLUG_DISTANCE, u[_U_PLUGS + 2 * b])
+        obstacles[count, 0] = plug_x
+        if b == plugs - 1:
+            obstacles[count, 1] = straight_path_y(
+                start_x, start_y, heading, target_x, target_y, plug_x, p[P_CRUISE], current_speed, current_direction
+            )
+        else:
+            obstacles[count, 1] = start_y + (plug_x - start_x) / (target_x - start_x) * (target_y - start_y)
+        obstacles[count, 2] = _draw(p, P_PLUG_RADIUS, u[_U_PLUGS + 2 * b + 1])
+        for column in range(3, 10):
+            obstacles[count, column] = 0.0
+        count += 1
     for m in range(n_movers):
         base = _U_MOVERS + 6 * m
         b = m % (n_barriers - 1) if n_barriers > 1 else 0
@@ -275,7 +316,7 @@ def layout_kernel(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: 
         radius = _draw(p, P_MOVER_RADIUS, u[base])
         speed = _draw(p, P_MOVER_SPEED, u[base + 1])
         half = _draw(p, P_MOVER_HALF, u[base + 2])
-        fraction = 0.5 + 0.1 * u[base + 5]
+        fraction = 0.55 + 0.1 * u[base + 5]
         x = x0 + fraction * (x1 - x0)
         crossing_y = g0 + fraction * (g1 - g0) + p[P_MOVER_MISS] * (2.0 * u[base + 3] - 1.0)
         toward_b = 1.0 if u[base + 4] < 0.5 else 0.0
@@ -309,8 +350,8 @@ def layout_kernel(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: 
     scalars[2] = heading
     scalars[3] = target_x
     scalars[4] = target_y
-    scalars[5] = _draw(p, P_CURRENT, u[_U_CURRENT_SPEED])
-    scalars[6] = -math.pi + 2.0 * math.pi * u[_U_CURRENT_DIRECTION]
+    scalars[5] = current_speed
+    scalars[6] = current_direction
     failure = p[P_FAILURE]
     scalars[7] = -1.0 if failure < 0.0 else math.floor(failure + (p[P_FAILURE + 1] - failure + 1.0) * u[_U_FAILURE])
     scalars[8] = count

@@ -1,0 +1,198 @@
+"""The v1 random scenarios: barrier layouts, their generator, and the task properties of SPEC §5."""
+
+from __future__ import annotations
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import auvbench  # noqa: F401 - registers the ids
+from auvbench.blind import ROUTES, follow, select_route
+from auvbench.properties import LIMITS, controller_episodes, straight_collisions
+from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, VERSION_HISTORY, get, names
+from auvbench.scenarios import barrier_layouts as bl
+from auvbench.scenarios.registry import MAIN_TRACK
+
+CONFIGS = {name: get(name).random for name in MAIN_TRACK}
+SAMPLE = np.arange(0, 11_000, 7)  # 1,572 seeds across the training and test ranges
+
+
+def test_splitmix64_matches_its_published_first_output():
+    """SplitMix64 from state 0 first returns 0xE220A8397B1DCDAF (Steele, Lea & Flood's reference code);
+    draw 0 of seed 0 is that output's 53 high bits."""
+    assert bl.uniforms(0)[0, 0] == (0xE220A8397B1DCDAF >> 11) / 2.0**53
+    u = bl.uniforms(np.arange(1000))
+    assert u.shape == (1000, bl.DRAWS_PER_LAYOUT)
+    assert u.min() >= 0.0 and u.max() < 1.0
+    assert abs(u.mean() - 0.5) < 0.002  # 128,000 draws: standard error 0.0008
+
+
+def test_a_layout_is_a_pure_function_of_its_seed():
+    config = CONFIGS["RandomDynamic-v1"]
+    assert bl.generate(config, "RandomDynamic", 10_007) == bl.generate(config, "RandomDynamic", 10_007)
+    assert bl.generate(config, "RandomDynamic", 10_007) != bl.generate(config, "RandomDynamic", 10_008)
+    obstacles, scalars = bl.draw_arrays(config, [3, 10_007, 3])
+    assert np.array_equal(obstacles[0], obstacles[2]) and np.array_equal(scalars[0], scalars[2])
+
+
+@pytest.mark.parametrize("name", MAIN_TRACK)
+def test_compiled_and_pure_python_kernels_give_the_same_floats(name):
+    config = CONFIGS[name]
+    compiled = bl.draw_arrays(config, SAMPLE[:300])
+    obstacles = np.zeros_like(compiled[0])
+    scalars = np.zeros_like(compiled[1])
+    bl.layout_batch(config.parameters(), bl.uniforms(SAMPLE[:300]), obstacles, scalars)
+    assert np.array_equal(compiled[0], obstacles) and np.array_equal(compiled[1], scalars)
+
+
+@pytest.mark.parametrize("name", MAIN_TRACK)
+def test_every_layout_is_valid_walls_are_tight_and_have_one_gap(name):
+    """Across the sample: the spec validates, the count is within the declared bounds, adjacent collision
+    circles of a wall overlap (no route slips between them), each wall reaches both arena edges and leaves one
+    gap of the configured free width, and the plug sits on the start-target line."""
+    config = CONFIGS[name]
+    obstacles, scalars = bl.draw_arrays(config, SAMPLE)
+    low, high = config.n_obstacles
+    y_min, y_max = config.arena[2], config.arena[3]
+    for seed, rows, row_scalars in zip(SAMPLE, obstacles, scalars):
+        count = int(row_scalars[8])
+        assert low <= count <= high, seed
+        spec = bl.spec_from_arrays(config, name, rows, row_scalars)
+        assert len(spec.obstacles) == count
+        static = [o for o in spec.obstacles if not o.is_moving]
+        walls = static[:-1]
+        plug = static[-1]
+        start, target = spec.start, spec.target
+        line_y = start[1] + (plug.position[0] - start[0]) / (target[0] - start[0]) * (target[1] - start[1])
+        assert plug.position[1] == pytest.approx(line_y, abs=1e-9)
+        by_wall: dict[int, list] = {}
+        for obstacle in walls:
+            wall = min(range(config.n_barriers), key=lambda b: abs(obstacle.position[0] - _wall_x(walls, b, config)))
+            by_wall.setdefault(wall, []).append(obstacle)
+        assert len(by_wall) == config.n_barriers
+        for members in by_wall.values():
+            members.sort(key=lambda o: o.position[1])
+            reach = [o.radius + bl.COLLISION_MARGIN for o in members]
+            assert members[0].position[1] - reach[0] <= y_min and members[-1].position[1] + reach[-1] >= y_max
+            gaps = []
+            for a, b, ra, rb in zip(members, members[1:], reach, reach[1:]):
+                free = math.dist(a.position, b.position) - ra - rb
+                if free > 0:
+                    gaps.append(b.position[1] - rb - (a.position[1] + ra))
+                else:
+                    assert free <= -config.overlap + 1e-9
+            assert len(gaps) == 1, seed
+            assert config.gap_width[0] - 1e-9 <= gaps[0] <= config.gap_width[1] + 1e-9
+
+
+def _wall_x(walls, b, config):
+    """The mean x of the b-th wall (walls are ``barrier_spacing`` >= 44 m apart, their members within 1.5 m)."""
+    xs = sorted(o.position[0] for o in walls)
+    groups, current = [], [xs[0]]
+    for x in xs[1:]:
+        if x - current[-1] > 10:
+            groups.append(current)
+            current = []
+        current.append(x)
+    groups.append(current)
+    return sum(groups[b]) / len(groups[b])
+
+
+def test_movers_patrol_inside_the_arena_between_the_walls():
+    config = CONFIGS["RandomDynamic-v1"]
+    obstacles, scalars = bl.draw_arrays(config, SAMPLE)
+    for rows, row_scalars in zip(obstacles, scalars):
+        spec = bl.spec_from_arrays(config, "RandomDynamic", rows, row_scalars)
+        movers = [o for o in spec.obstacles if o.is_moving]
+        assert len(movers) == 1
+        motion = movers[0].motion
+        for end in (motion.end_a, motion.end_b):
+            assert spec.arena.contains(*end)
+        walls = [o for o in spec.obstacles if not o.is_moving]
+        clearance = min(
+            abs(o.position[0] - motion.end_a[0]) - o.radius - movers[0].radius for o in walls[:-1]
+        )  # the walls stand across x, the mover patrols along y
+        assert clearance > 0
+
+
+def test_both_versions_are_registered_and_a_bare_name_is_the_newest():
+    for name in ("RandomStatic", "RandomDynamic", "RandomStaticHard", "RandomDynamicHard"):
+        assert f"{name}-v0" in names() and f"{name}-v1" in names()
+        assert get(name).version == 1
+        assert get(f"{name}-v0").version == 0
+        assert get(f"{name}-v0").random is not get(f"{name}-v1").random
+        assert "v0 stays registered" in VERSION_HISTORY[f"{name}-v1"][0]
+        assert gym.spec(f"auvbench/{name}-v1").max_episode_steps == 400
+        assert gym.spec(f"auvbench/{name}-v0").max_episode_steps == 300
+    with pytest.raises(KeyError, match="unknown scenario 'RandomStatic-v2'"):
+        get("RandomStatic-v2")
+
+
+def test_v1_layouts_randomise_start_heading_and_target():
+    layouts = [get("RandomStatic-v1").layout(seed) for seed in TEST_SEEDS[:200]]
+    for values in (
+        [layout.start[1] for layout in layouts],
+        [layout.start[2] for layout in layouts],
+        [layout.target[0] for layout in layouts],
+        [layout.target[1] for layout in layouts],
+    ):
+        assert np.std(values) > 0.1 and len(set(values)) == 200
+
+
+def test_blind_observation_zeroes_every_obstacle_field_and_keeps_the_header():
+    with (
+        gym.make("auvbench/RandomStatic-v1") as sighted,
+        gym.make("auvbench/RandomStatic-v1", observation="blind") as blind,
+    ):
+        seen, _ = sighted.reset(seed=10_003)
+        hidden, _ = blind.reset(seed=10_003)
+        assert blind.observation_space == sighted.observation_space
+        detected_any = False
+        for _ in range(120):
+            seen, _, done, _, info = sighted.step(np.zeros(1, np.float32))
+            hidden, _, done_blind, _, _ = blind.step(np.zeros(1, np.float32))
+            np.testing.assert_array_equal(hidden[:4], seen[:4])
+            assert not hidden[4:].any()
+            detected_any |= bool(seen[4] < 1.0)
+            assert done == done_blind
+            if done:
+                break
+        assert detected_any  # the sighted twin did see something the blind one did not
+    vector = gym.make_vec("auvbench/RandomStatic-v1", num_envs=3, observation="blind")
+    observations, _ = vector.reset(seed=10_003)
+    assert not observations[:, 4:].any()
+    observations, *_ = vector.step(np.zeros((3, 1)))
+    assert not observations[:, 4:].any() and observations[:, :4].any()
+
+
+def test_v1_default_observation_has_four_slots():
+    assert gym.make("auvbench/RandomStatic-v1").observation_space.shape == (12,)
+    assert gym.make("auvbench/RandomStatic-v0").observation_space.shape == (6,)
+    assert gym.make("auvbench/RandomStatic-v1", obstacle_slots=1).observation_space.shape == (6,)
+
+
+def test_the_blind_family_is_large_and_follows_its_routes():
+    assert len(ROUTES) >= 50
+    assert len({route.name for route in ROUTES}) == len(ROUTES)
+    # On the v0 layouts (fixed start and target, obstacles near the x axis) the family's wide boxes succeed:
+    # the follower really flies the route.
+    box = next(route for route in ROUTES if route.name == "box +30 m")
+    assert follow(box, "RandomStatic-v0", TEST_SEEDS[:100]).mean() > 0.8
+
+
+# The SPEC §5 properties on the first 100 held-out seeds (the note and docs/scenario_properties.json give all
+# 1,000). Deterministic: the same seeds give the same numbers every run.
+@pytest.mark.parametrize("name", MAIN_TRACK)
+def test_going_straight_at_the_target_collides_on_every_layout(name):
+    assert straight_collisions(name, TEST_SEEDS[:200]).all()
+
+
+@pytest.mark.parametrize("name", MAIN_TRACK)
+def test_the_best_blind_route_fails_and_the_privileged_controller_succeeds(name):
+    selection = select_route(name, TRAIN_SEEDS[:150], TEST_SEEDS[:100])
+    assert selection.test_success <= LIMITS["blind_route"]
+    episodes = controller_episodes(name, TEST_SEEDS[:100])
+    assert episodes["success"].mean() >= LIMITS["controller"]
+    assert episodes["detected"][episodes["success"]].mean() >= LIMITS["detection"]
