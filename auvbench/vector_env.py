@@ -43,6 +43,7 @@ from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation, blind_out
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec
+from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig, draw_arrays
 from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
 
 _PI = math.pi
@@ -171,6 +172,9 @@ class AUVVectorEnv(VectorEnv):
         self.action_delay = first.perturbations.action_delay
         self._step_dynamics = batch_stepper(self.model)
         self._rows: dict[int, dict[str, np.ndarray]] = {}
+        # Barrier layouts (the v1 random scenarios) are drawn straight into the tables, many at once; env kwargs
+        # that replace layout values take the spec path.
+        self._draws_barriers = isinstance(self.scenario.random, BarrierLayoutConfig) and not self.template._overrides
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
         n, k = num_envs, self.slots
         self.layout_seed = np.zeros(n, dtype=np.int64)
@@ -297,11 +301,10 @@ class AUVVectorEnv(VectorEnv):
                     self.layout_seed[i] = int(seeds[i])
                 else:
                     self.layout_seed[i] = int(self._rngs[i].integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
-        rows = [self._layout_row(int(self.layout_seed[i])) for i in indices]
-        for name, table in (("_float", self._float_table), ("_bool", self._bool_table), ("vehicle", self.vehicle)):
-            table[indices] = rows[0][name] if len(rows) == 1 else np.stack([row[name] for row in rows])
-        for name, array in (("positions", self.obstacle_positions), ("velocities", self.obstacle_velocities)):
-            array[indices] = rows[0][name] if len(rows) == 1 else np.stack([row[name] for row in rows])
+        if self._draws_barriers:
+            self._put_barrier_layouts(indices)
+        else:
+            self._put_layout_rows(indices)
         self.steps[indices] = 0
         self._pending[indices] = 0.0
         self._stuck[indices] = np.nan
@@ -312,6 +315,57 @@ class AUVVectorEnv(VectorEnv):
             return
         self._events(indices)
         self.min_distances[indices] = np.where(self._static["mask"][indices], self.obstacle_distances[indices], np.nan)
+
+    def _put_layout_rows(self, indices: np.ndarray) -> None:
+        """Copy the (cached) rows of the layouts of ``indices`` into the tables."""
+        rows = [self._layout_row(int(self.layout_seed[i])) for i in indices]
+        for name, table in (("_float", self._float_table), ("_bool", self._bool_table), ("vehicle", self.vehicle)):
+            table[indices] = rows[0][name] if len(rows) == 1 else np.stack([row[name] for row in rows])
+        for name, array in (("positions", self.obstacle_positions), ("velocities", self.obstacle_velocities)):
+            array[indices] = rows[0][name] if len(rows) == 1 else np.stack([row[name] for row in rows])
+
+    def _put_barrier_layouts(self, indices: np.ndarray) -> None:
+        """Draw the barrier layouts of ``indices`` in one compiled call and write their tables directly, with
+        the floats :func:`_layout_arrays` gives for their specs (no spec is built; a test compares both)."""
+        config = self.scenario.random
+        obstacles, scalars = draw_arrays(config, self.layout_seed[indices])
+        s = self._static
+        first = self.template.layout
+        mask = np.arange(self.slots)[None, :] < scalars[:, 8:9]
+        moving = mask & (obstacles[..., 3] == 1.0)
+        radius = obstacles[..., 2]
+        end_a, end_b = obstacles[..., 4:6], obstacles[..., 6:8]
+        length = np.where(moving, np.hypot(end_b[..., 0] - end_a[..., 0], end_b[..., 1] - end_a[..., 1]), 1.0)
+        speed = np.where(moving, obstacles[..., 8], 0.0)
+        s["mask"][indices] = mask
+        s["radius"][indices] = np.where(mask, radius, 1.0)
+        s["collision_radius"][indices] = np.where(mask, radius + first.collision_margin, -1.0)
+        s["unsafe_radius"][indices] = np.where(mask, radius + first.unsafe_margin, -1.0)
+        s["detection_radius"][indices] = np.where(mask, radius + first.sensor_range, -1.0)
+        s["moving"][indices] = moving
+        s["end_a"][indices] = np.where(moving[..., None], end_a, 0.0)
+        s["unit"][indices] = np.where(moving[..., None], (end_b - end_a) / length[..., None], 0.0)
+        s["length"][indices] = length
+        s["speed"][indices] = speed
+        s["target"][indices] = scalars[:, 3:5]
+        failed = scalars[:, 7] >= 0.0
+        s["failure_step"][indices] = np.where(failed, scalars[:, 7], np.inf)
+        s["failure_stuck"][indices] = False
+        s["failure_factor"][indices] = np.where(failed, config.rudder_failure_factor, 1.0)
+        template = self._row(first)
+        for name in ("target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range"):
+            s[name][indices] = template[name]
+        s["range_std"][indices] = first.perturbations.range_noise_std
+        s["bearing_std"][indices] = first.perturbations.bearing_noise_std
+        scale = np.where(moving, np.where(obstacles[..., 9] == 1.0, 1.0, -1.0) * speed / length, 0.0)
+        self.obstacle_velocities[indices] = (end_b - end_a) * scale[..., None]
+        self.obstacle_positions[indices] = np.where(mask[..., None], obstacles[..., 0:2], _FAR)
+        cos, sin, initial_state = math.cos, math.sin, self.model.initial_state
+        for row, i in enumerate(indices):  # math's cos and sin, as Current.velocity and initial_state use
+            current_speed, direction = float(scalars[row, 5]), float(scalars[row, 6])
+            current = (current_speed * cos(direction), current_speed * sin(direction))
+            s["current"][i] = current
+            self.vehicle[i] = initial_state(scalars[row, 0], scalars[row, 1], scalars[row, 2], current_xy=current)
 
     # Step --------------------------------------------------------------------------------------------------
 

@@ -62,8 +62,9 @@ def test_every_layout_is_valid_walls_are_tight_and_have_one_gap(name):
         spec = bl.spec_from_arrays(config, name, rows, row_scalars)
         assert len(spec.obstacles) == count
         static = [o for o in spec.obstacles if not o.is_moving]
-        walls = static[:-1]
-        plug = static[-1]
+        plugs = max(config.n_barriers - 1, 1)
+        walls = static[:-plugs]
+        plug = static[-plugs]  # the first plug stands on the start-target line
         start, target = spec.start, spec.target
         line_y = start[1] + (plug.position[0] - start[0]) / (target[0] - start[0]) * (target[1] - start[1])
         assert plug.position[1] == pytest.approx(line_y, abs=1e-9)
@@ -112,7 +113,7 @@ def test_movers_patrol_inside_the_arena_between_the_walls():
             assert spec.arena.contains(*end)
         walls = [o for o in spec.obstacles if not o.is_moving]
         clearance = min(
-            abs(o.position[0] - motion.end_a[0]) - o.radius - movers[0].radius for o in walls[:-1]
+            abs(o.position[0] - motion.end_a[0]) - o.radius - movers[0].radius for o in walls
         )  # the walls stand across x, the mover patrols along y
         assert clearance > 0
 
@@ -151,7 +152,7 @@ def test_blind_observation_zeroes_every_obstacle_field_and_keeps_the_header():
         assert blind.observation_space == sighted.observation_space
         detected_any = False
         for _ in range(120):
-            seen, _, done, _, info = sighted.step(np.zeros(1, np.float32))
+            seen, _, done, _, _ = sighted.step(np.zeros(1, np.float32))
             hidden, _, done_blind, _, _ = blind.step(np.zeros(1, np.float32))
             np.testing.assert_array_equal(hidden[:4], seen[:4])
             assert not hidden[4:].any()

@@ -58,7 +58,7 @@ def test_layouts_round_trip_through_json(name):
     assert restored == layout
 
 
-@pytest.mark.parametrize("name", ["RandomStatic", "RandomDynamic", "RandomStaticHard", "RandomDynamicHard"])
+@pytest.mark.parametrize("name", ["RandomStatic-v0", "RandomDynamic-v0", "RandomStaticHard-v0", "RandomDynamicHard-v0"])
 def test_random_layouts_are_seeded_and_solvable(name):
     scenario = scenarios.get(name)
     config = scenario.random
@@ -88,8 +88,9 @@ def test_train_and_test_seeds_are_disjoint():
     assert (min(scenarios.TEST_SEEDS), max(scenarios.TEST_SEEDS)) == (10_000, 10_999)
 
 
-def test_hard_variants_carry_perturbations():
-    layout = scenarios.get("RandomDynamicHard").layout(10_000)
+@pytest.mark.parametrize("name", ["RandomDynamicHard-v0", "RandomDynamicHard-v1", "RandomStaticHard-v1"])
+def test_hard_variants_carry_perturbations(name):
+    layout = scenarios.get(name).layout(10_000)
     p = layout.perturbations
     assert 0.1 <= p.current.speed <= 0.3
     assert p.range_noise_std > 0 and p.bearing_noise_std > 0 and p.action_delay == 1
@@ -105,8 +106,10 @@ def _spec(**changes):
 @pytest.mark.parametrize(
     ("changes", "message"),
     [
-        ({"obstacles": (Obstacle(position=(45.0, 0.0), radius=1.5), {"position": (60.0, 0.0), "radius": -1.0})},
-         r"scenario Test: obstacle 2: obstacle: radius must be > 0, got -1.0"),
+        (
+            {"obstacles": (Obstacle(position=(45.0, 0.0), radius=1.5), {"position": (60.0, 0.0), "radius": -1.0})},
+            r"scenario Test: obstacle 2: obstacle: radius must be > 0, got -1.0",
+        ),
         ({"obstacles": (Obstacle(position=(95.0, 1.0), radius=1.5),)}, r"obstacle 1: target \(95.0, 0.0\) lies inside"),
         ({"obstacles": (Obstacle(position=(1.0, 0.0), radius=1.5),)}, r"obstacle 1: start .* collision zone"),
         ({"target_radius": 0.0}, r"target_radius must be > 0, got 0.0"),

@@ -149,3 +149,25 @@ def test_rollout_batch_equals_single_env_episodes():
             np.testing.assert_allclose(getattr(record, field), getattr(expected, field), rtol=0, atol=TOLERANCE)
         for field in ("detected", "in_unsafe_zone"):
             np.testing.assert_array_equal(getattr(record, field), getattr(expected, field))
+
+
+@pytest.mark.parametrize("name", ["RandomStatic-v1", "RandomDynamicHard-v1"])
+def test_barrier_layouts_drawn_into_the_tables_equal_the_spec_path(name):
+    """The batched env writes v1 layouts straight from the layout kernel; the tables, the observations and
+    every step's rewards equal those of the path through each layout's ScenarioSpec, bit for bit."""
+    direct, through_specs = AUVVectorEnv(48, name), AUVVectorEnv(48, name)
+    assert direct._draws_barriers
+    through_specs._draws_barriers = False
+    first, _ = direct.reset(seed=10_000)
+    second, _ = through_specs.reset(seed=10_000)
+    np.testing.assert_array_equal(first, second)
+    for a, b in ((direct, through_specs),):
+        for table in ("_float_table", "_bool_table", "vehicle", "obstacle_positions", "obstacle_velocities"):
+            np.testing.assert_array_equal(getattr(a, table), getattr(b, table))
+    rng = np.random.default_rng(0)
+    for _ in range(300):  # long enough for autoresets into fresh training layouts
+        actions = rng.uniform(-1.0, 1.0, (48, 1))
+        for x, y in zip(direct.step(actions), through_specs.step(actions)):
+            if isinstance(x, np.ndarray):
+                np.testing.assert_array_equal(x, y)
+    np.testing.assert_array_equal(direct.layout_seed, through_specs.layout_seed)

@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from functools import lru_cache
 
 import numpy as np
 
@@ -363,6 +364,13 @@ def layout_batch(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: n
         layout_kernel(p, u[i], obstacles[i], scalars[i])
 
 
+@lru_cache(maxsize=64)
+def _parameters(config: BarrierLayoutConfig) -> np.ndarray:
+    parameters = config.parameters()
+    parameters.flags.writeable = False  # shared by every call with this config
+    return parameters
+
+
 def draw_arrays(config: BarrierLayoutConfig, seeds: np.ndarray | list[int]) -> tuple[np.ndarray, np.ndarray]:
     """The kernel's ``(obstacles, scalars)`` for every seed: shapes ``(n, max obstacles, 10)`` and ``(n, 9)``."""
     seed_array = np.asarray(seeds, dtype=np.int64).reshape(-1)
@@ -373,7 +381,7 @@ def draw_arrays(config: BarrierLayoutConfig, seeds: np.ndarray | list[int]) -> t
     scalars = np.zeros((len(seed_array), len(SCALAR_COLUMNS)))
     from auvbench.accel import compiled_layout_batch  # numba, where it is there, compiles the same function
 
-    compiled_layout_batch()(config.parameters(), u, obstacles, scalars)
+    compiled_layout_batch()(_parameters(config), u, obstacles, scalars)
     return obstacles, scalars
 
 

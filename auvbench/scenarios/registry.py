@@ -47,6 +47,9 @@ class Scenario:
 
     @property
     def max_episode_steps(self) -> int:
+        """The time limit (steps); a barrier family states it, so registering draws no layout."""
+        if isinstance(self.random, BarrierLayoutConfig):
+            return self.random.max_episode_steps
         return self.layout(0).max_episode_steps
 
     def layout(self, seed: int) -> ScenarioSpec:

@@ -71,11 +71,11 @@ def test_env_kwargs_reach_the_env() -> None:
 
 def _steer_away(observation: np.ndarray) -> np.ndarray:
     """A batch-capable policy that reacts to the observation: rudder away from the slot's bearing."""
-    batch = np.asarray(observation).reshape(-1, 6)
+    batch = np.atleast_2d(np.asarray(observation))
     return np.clip(-2.0 * batch[:, 5:6] * (batch[:, 4:5] < 1.0) + batch[:, 1:2] - batch[:, 0:1], -1.0, 1.0)
 
 
-@pytest.mark.parametrize("name", ["RandomStatic", "RandomDynamicHard"])
+@pytest.mark.parametrize("name", ["RandomStatic-v0", "RandomDynamicHard-v0", "RandomStatic-v1", "RandomDynamicHard-v1"])
 def test_batched_evaluation_equals_the_single_env(name: str) -> None:
     single = evaluate_policy(lambda obs: _steer_away(obs)[0], name, n_episodes=12, progress=False)
     batched = evaluate_policy(_steer_away, name, n_episodes=12, progress=False, batched=True)

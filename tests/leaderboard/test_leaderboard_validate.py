@@ -39,7 +39,7 @@ def test_valid_submission_passes(repo, make_submission):
 def test_registry_comes_from_the_scenarios_package():
     versions = registered_scenarios()
     assert versions["SingleObstacle"] == Registered(0, randomised=False)
-    assert versions["RandomStatic"] == Registered(0, randomised=True)
+    assert versions["RandomStatic"] == Registered(1, randomised=True)  # the newest version
     assert {"SingleObstacle", "MultiObstacle", "DynamicObstacle", "RandomStatic", "RandomDynamic"} <= set(versions)
 
 

@@ -37,7 +37,7 @@ def test_random_layouts_use_a_prefix_of_the_fixed_obstacle_agents(seed, moving):
     env.reset(seed=seed)
     assert env.possible_agents == ["auv_0"] + [f"obstacle_{k}" for k in range(6)]
     assert env.agents == ["auv_0"] + [f"obstacle_{k}" for k in range(moving)]
-    layout = get("RandomDynamic").layout(seed)
+    layout = get("RandomDynamic-v0").layout(seed)
     speeds = [o.motion.speed for o in layout.obstacles if o.motion is not None]
     assert [env.obstacle_motion(f"obstacle_{k}").speed for k in range(moving)] == speeds
 
