@@ -95,6 +95,18 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
             absolute_goal=1e6,
         ),
     ]
+    rows += [
+        Target(
+            "2. batched env, 1024 envs, v1 layouts (cold autoresets: nothing cached)",
+            f"{env_id} x1024 native",
+            f"{wl.PEER_ENV} x64 SyncVectorEnv",
+            lambda env_id=env_id: wl.vector_env(env_id, 1024, batch_steps, "vector_entry_point"),
+            lambda: wl.vector_env(wl.PEER_ENV, 64, batch_steps * 4, "sync"),
+            ">= 1e6 steps/s",
+            absolute_goal=1e6,
+        )
+        for env_id in wl.V1_ENVS
+    ]
     if training:
         sac_steps, ppo_steps, training_rounds = int(150 * scale), 256, TRAINING_ROUNDS[quick]
         rows += [
@@ -145,6 +157,20 @@ def _evaluation_row(quick: bool) -> str:
         f"{times['single'] / times['batched']:.1f}x faster | {steps:,} env steps; drawing the {len(seeds)} "
         f"layouts first took {cold - times['batched']:.1f} s more |"
     )
+
+
+def _layout_rows(quick: bool) -> list[str]:
+    """Target 3: drawing one v1 layout (a validated spec, no cache), median and 99th percentile."""
+    seeds = range(20_000, 20_000 + (200 if quick else 2_000))
+    rows = []
+    for env_id in wl.V1_ENVS:
+        times = sorted(wl.layout_draws(env_id, seeds))
+        median, p99 = statistics.median(times), times[int(0.99 * (len(times) - 1))]
+        rows.append(
+            f"| 3. one layout drawn (no cache), {len(seeds)} seeds | {env_id}: median {median * 1e3:.3f} ms, "
+            f"p99 {p99 * 1e3:.3f} ms | - | - | median <= 0.2 ms: {'yes' if median <= 2e-4 else 'no'} |"
+        )
+    return rows
 
 
 def _import_row() -> str:
@@ -221,6 +247,7 @@ def report(quick: bool = False, training: bool = True, rounds: int | None = None
         "| --- | --- | --- | --- | --- |",
     ]
     lines += [_row(target, rounds) for target in targets(quick, training, rounds)]
+    lines += _layout_rows(quick)
     lines.append(_evaluation_row(quick))
     lines.append(_import_row())
     return "\n".join(lines)

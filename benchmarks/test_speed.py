@@ -41,6 +41,25 @@ def test_vector_env_steps(benchmark, env_id, num_envs, mode):
     _run(benchmark, lambda n: wl.vector_env(env_id, smoke_envs, n, mode), full=40, smoke=3)
 
 
+@pytest.mark.benchmark(group="3-v1-cold-batched-env")
+@pytest.mark.parametrize("env_id", wl.V1_ENVS)
+def test_v1_batched_env_with_cold_autoresets(benchmark, env_id):
+    """v1 layouts are never cached: every autoreset draws a fresh training layout."""
+    smoke_envs = 4 if benchmark.disabled else 1024
+    _run(benchmark, lambda n: wl.vector_env(env_id, smoke_envs, n, "vector_entry_point"), full=40, smoke=3)
+
+
+@pytest.mark.benchmark(group="3-v1-layout-draw")
+@pytest.mark.parametrize("env_id", wl.V1_ENVS)
+def test_v1_layout_draw(benchmark, env_id):
+    from auvbench.scenarios import get
+
+    scenario = get(env_id)
+    scenario.layout(0)  # compiles (or loads) the kernel
+    seeds = iter(range(10_000, 10_000 + 100_000))
+    benchmark.pedantic(lambda: scenario.layout(next(seeds)), rounds=3 if benchmark.disabled else 500, iterations=1)
+
+
 @pytest.mark.benchmark(group="4-sb3-training")
 @pytest.mark.parametrize("algo", ["SAC", "PPO"])
 @pytest.mark.parametrize("env_id", [wl.TRAINING_ENV, wl.PEER_ENV])

@@ -21,6 +21,12 @@ PEER_ENV = "Pendulum-v1"
 SINGLE_ENV = "auvbench/MultiObstacle-v0"
 TRAINING_ENV = "auvbench/SingleObstacle-v0"
 EVALUATION_ENV = "auvbench/RandomDynamic-v0"
+V1_ENVS = (
+    "auvbench/RandomStatic-v1",
+    "auvbench/RandomDynamic-v1",
+    "auvbench/RandomStaticHard-v1",
+    "auvbench/RandomDynamicHard-v1",
+)
 TEST_SEEDS = range(10_000, 11_000)
 
 
@@ -115,3 +121,20 @@ def evaluation(env_id: str, seeds: range, batched: bool) -> Workload:
         return sum(len(r.rewards) for r in records)
 
     return run
+
+
+def layout_draws(env_id: str, seeds: range) -> list[float]:
+    """Seconds to draw each layout of ``seeds`` as a validated :class:`ScenarioSpec` (what ``env.reset`` does;
+    v1 layouts have no cache, so every draw is cold)."""
+    import time
+
+    from auvbench.scenarios import get
+
+    scenario = get(env_id)
+    scenario.layout(seeds[0] - 1)  # compiles (or loads) the kernel
+    times = []
+    for seed in seeds:
+        start = time.perf_counter()
+        scenario.layout(seed)
+        times.append(time.perf_counter() - start)
+    return times
