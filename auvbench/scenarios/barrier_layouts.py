@@ -4,12 +4,14 @@ Why this family exists: in the v0 random layouts the start (0, 0), the heading 0
 change and the obstacles stay near the x axis, so one wide detour that never looks at an obstacle reaches the
 target on over 90% of the held-out layouts. Here the start, its heading and the target are random, and the
 channel is crossed by ``n_barriers`` walls of obstacles whose collision circles overlap, each with **one gap**
-at a random lateral position. A route that does not see the gaps crosses every wall at a place fixed in the
-start-to-target frame and gets through each with a probability of about gap width / gap range, so two walls
-stop nearly every blind route, while a vehicle that senses the wall can turn along it to the gap. The gap of the
-first wall never lies on the start-target line, so going straight at the target always collides. The dynamic
-variant adds obstacles patrolling across the channel between the walls, timed to cross the gap-to-gap line
-about when the vehicle gets there.
+at a random place across the channel. A route that does not see the gaps crosses every wall at a place fixed in
+the start-to-target frame and gets through each with a probability of about gap width / gap range, so three
+walls stop nearly every blind route, while a vehicle that senses a wall can turn along it to the gap. Plugs past
+the first walls (one on the start-target line, one on the path line-of-sight guidance from the turned start
+flies) make going straight at the target collide even where the gaps happen to line up. The dynamic variant adds
+an obstacle patrolling across the channel between the first two walls, timed to cross the gap-to-gap line about
+when the vehicle gets there. The measured properties (blind routes, the privileged controller, detection) are
+in ``docs/scenario_properties.json`` (:mod:`auvbench.properties`).
 
 A layout is a pure function of its seed, drawn in microseconds:
 
