@@ -197,3 +197,19 @@ def test_the_best_blind_route_fails_and_the_privileged_controller_succeeds(name)
     episodes = controller_episodes(name, TEST_SEEDS[:100])
     assert episodes["success"].mean() >= LIMITS["controller"]
     assert episodes["detected"][episodes["success"]].mean() >= LIMITS["detection"]
+
+
+def test_the_committed_measurements_cover_the_main_track_and_meet_every_bound():
+    """docs/scenario_properties.json (``python -m auvbench.properties``, all 1,000 held-out seeds) feeds the
+    README's scenario table: it must cover every main-track id and meet SPEC §5's bounds."""
+    import json
+
+    from auvbench.properties import meets_limits
+    from auvbench.scenarios.table import PROPERTIES_FILE
+
+    measured = json.loads(PROPERTIES_FILE.read_text())
+    assert set(measured) == set(MAIN_TRACK)
+    for name, result in measured.items():
+        assert result["n_test_seeds"] == len(TEST_SEEDS) and result["test_seeds"] == [10_000, 10_999]
+        assert result["blind_route"]["family_size"] == len(ROUTES)
+        assert all(meets_limits(result).values()), (name, meets_limits(result))
