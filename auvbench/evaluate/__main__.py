@@ -1,11 +1,15 @@
-"""``python -m auvbench.evaluate``: score SB3 agent zips on a scenario (issue 4, SPEC §7).
+"""``python -m auvbench.evaluate``: score SB3 agent zips on a scenario, or on every one that fits (SPEC §7).
 
 Examples::
 
+    python -m auvbench.evaluate agent.zip      # every current scenario whose spaces fit: one table row each
     python -m auvbench.evaluate agent.zip --scenario auvbench/MultiObstacle-v0 --out result.json \\
         --plots figures/
     python -m auvbench.evaluate runs/seed0/agent.zip runs/seed1/agent.zip \\
         --scenario auvbench/MultiObstacle-v0 --logs 'runs/seed*/monitor.csv' --out entry.json
+
+The terminal shows a short table (scenario, success, mean minimum clearance, detection rate, episodes); the
+JSON goes to ``--out`` (or to stdout with ``--json``).
 
 Exit status 0 on success, 1 with a one-line reason on stderr on any failure, 2 for bad arguments.
 """
@@ -25,6 +29,9 @@ from auvbench.evaluate.agents import evaluate_agent_files
 from auvbench.evaluate.loading import ALGO_FAMILIES, load_agent
 from auvbench.evaluate.result import dumps_result, write_result
 from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES
+from auvbench.evaluate.summary import fitting_scenarios, format_table, summary_document, summary_row
+from auvbench.extras import require_extra
+from auvbench.files import write_atomic
 from auvbench.scenarios import Scenario, get
 
 
@@ -67,12 +74,17 @@ def expand_logs(patterns: Sequence[str]) -> list[str]:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m auvbench.evaluate",
-        description="Evaluate Stable-Baselines3 agent zips on an auvbench scenario and write the SPEC §7 "
-        "metrics as JSON (and optionally the paper's figures). Agent zips are untrusted: only their JSON "
+        description="Evaluate Stable-Baselines3 agent zips on an auvbench scenario (or, without --scenario, on "
+        "every current scenario whose spaces fit them), print a summary table and write the SPEC §7 metrics "
+        "as JSON with --out (and optionally the paper's figures). Agent zips are untrusted: only their JSON "
         "and weights are read, never unpickled, unless --trust is given.",
     )
     parser.add_argument("agents", nargs="+", metavar="AGENT_ZIP", help="SB3 agent zips, one per training run")
-    parser.add_argument("--scenario", required=True, help="registered scenario id, e.g. auvbench/MultiObstacle-v0")
+    parser.add_argument(
+        "--scenario",
+        help="registered scenario id, e.g. auvbench/MultiObstacle-v0 (a bare name means its newest version); "
+        "default: every current scenario whose observation and action spaces fit the agents",
+    )
     parser.add_argument(
         "--logs",
         nargs="+",
@@ -81,7 +93,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="SB3 Monitor CSVs of the runs (recorded with info_keywords=('is_success',)); glob patterns "
         "accepted; used for steps_to_convergence and the learning curve",
     )
-    parser.add_argument("--out", type=Path, help="where to write the result JSON (default: print it)")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help="where to write the result JSON (without --scenario: the summary and every scenario's result)",
+    )
+    parser.add_argument("--json", action="store_true", help="print the JSON to stdout instead of the table")
     parser.add_argument("--plots", type=Path, metavar="DIR", help="write the figures as PNGs into DIR")
     parser.add_argument(
         "--algo",
@@ -119,12 +136,16 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> None:
-    """Evaluate, write the result and the plots."""
+    """Evaluate, print the summary (or the JSON with --json), write the result and the plots."""
+    require_extra("eval", "python -m auvbench.evaluate")
     import torch
 
     # one observation at a time through a small MLP: extra intra-op threads only add synchronisation
     # (22x slower on a busy 2-core machine, same actions)
     torch.set_num_threads(1)
+    if args.scenario is None:
+        run_every_fitting_scenario(args)
+        return
     result = evaluate_agent_files(
         args.agents,
         args.scenario,
@@ -136,10 +157,9 @@ def run(args: argparse.Namespace) -> None:
         log_paths=expand_logs(args.logs),
         progress=not args.no_progress,
     )
-    if args.out is None:
-        sys.stdout.write(dumps_result(result))
-    else:
+    if args.out is not None:
         write_result(result, args.out)
+    sys.stdout.write(dumps_result(result) if args.json else format_table([summary_row(result)]))
     if args.plots is not None:
         from auvbench.evaluate.plots import save_figures
 
@@ -147,6 +167,32 @@ def run(args: argparse.Namespace) -> None:
         scenario = get(args.scenario)
         if scenario.randomised:
             save_test_seed_trajectories(args, scenario)
+
+
+def run_every_fitting_scenario(args: argparse.Namespace) -> None:
+    """No ``--scenario``: every current scenario whose spaces fit the agents, one summary row each."""
+    for flag, value in (("--logs", args.logs), ("--plots", args.plots)):
+        if value:
+            raise ValueError(f"{flag} needs --scenario (logs and figures belong to one scenario)")
+    env_kwargs = dict(args.env_kwargs)
+    results = [
+        evaluate_agent_files(
+            args.agents,
+            scenario,
+            seeds=args.seeds,
+            n_episodes=args.episodes,
+            env_kwargs=env_kwargs,
+            algo=args.algo,
+            trust=args.trust,
+            progress=not args.no_progress,
+        )
+        for scenario in fitting_scenarios(args.agents, env_kwargs)
+    ]
+    rows = [summary_row(result) for result in results]
+    document = dumps_result(summary_document(rows, results))
+    if args.out is not None:
+        write_atomic(args.out, document)
+    sys.stdout.write(document if args.json else format_table(rows))
 
 
 def save_test_seed_trajectories(args: argparse.Namespace, scenario: Scenario) -> Path:

@@ -100,7 +100,8 @@ def test_failures_exit_1_with_one_line(agent_zips, tmp_path, capsys) -> None:
 
 
 def test_stdout_result_and_seeds(agent_zips, capsys) -> None:
-    argv = [str(agent_zips["ppo_default"]), "--scenario", SCENARIO, "--seeds", "10005,10007:10009", "--no-progress"]
+    argv = [str(agent_zips["ppo_default"]), "--scenario", SCENARIO, "--seeds", "10005,10007:10009", "--no-progress",
+            "--json"]  # fmt: skip
     assert main(argv) == 0
     result = json.loads(capsys.readouterr().out)
     assert result["evaluation"]["seeds"] == [10005, 10007, 10008]
@@ -125,6 +126,7 @@ def test_help_documents_every_flag(capsys) -> None:
         "--seeds",
         "--trust",
         "--env-kwarg",
+        "--json",
     ):
         assert flag in text
 
