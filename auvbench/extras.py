@@ -22,8 +22,8 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
 """Extra -> the import names of its packages (``pyproject.toml``'s ``[project.optional-dependencies]``; a test
 keeps them in step)."""
 
-CHECKOUT_MARKERS = ("pyproject.toml", "baselines", "leaderboard/reference")
-"""Paths that exist at the root of an auvbench checkout."""
+CHECKOUT_MARKERS = ("leaderboard/reference",)
+"""Paths at the root of an auvbench checkout that the checkout-only tools read (the reference runs)."""
 
 
 class MissingExtraError(ImportError):

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from auvbench.extras import NotACheckoutError, require_checkout
 from baselines.reference_plan import DEFAULT_OUT, METHODS, PlannedRun, is_run_complete, plan
 
 RESULTS = Path("leaderboard/reference/results")
@@ -226,7 +227,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--no-verify", action="store_true", help="skip verify, and build without re-evaluation")
     parser.add_argument("--no-build", action="store_true", help="stop after writing the submissions")
     args = parser.parse_args(argv)
-    root = args.root.resolve()
+    try:
+        root = require_checkout(args.root, "python -m baselines.reference")
+    except NotACheckoutError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
     entries = collect(root, args.out, args.min_seeds)
     for entry in entries:
         did = "evaluated" if evaluate_entry(entry, root, args.force) else "up to date"

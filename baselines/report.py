@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from auvbench.extras import NotACheckoutError, require_checkout
 from auvbench.leaderboard.build import mean_final_success
 from baselines.reference import DISPLAY_NAMES, RESULTS
 from baselines.reference_plan import (
@@ -651,7 +652,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--root", type=Path, default=Path("."), help="repository root (default: .)")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"runs folder under the root ({DEFAULT_OUT})")
     args = parser.parse_args(argv)
-    print(f"wrote {write_report(args.root.resolve(), args.out)}")
+    try:
+        root = require_checkout(args.root, "python -m baselines.report")
+    except NotACheckoutError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 1
+    print(f"wrote {write_report(root, args.out)}")
     return 0
 
 

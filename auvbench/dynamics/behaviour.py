@@ -5,7 +5,10 @@ Prints the markdown table of docs/dynamics.md; a test checks that the doc holds 
 
 from __future__ import annotations
 
+import argparse
 import math
+import sys
+from collections.abc import Sequence
 
 from auvbench.dynamics.models import MODEL_NAMES, VehicleModel, get_model
 from auvbench.dynamics.state import VehicleState
@@ -127,5 +130,13 @@ def behaviour_table() -> str:
     return "\n".join(lines)
 
 
-if __name__ == "__main__":
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print the table (no options; ``--help`` describes the command)."""
+    parser = argparse.ArgumentParser(prog="python -m auvbench.dynamics.behaviour", description=__doc__.splitlines()[0])
+    parser.parse_args(argv)
     print(behaviour_table())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

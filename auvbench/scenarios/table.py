@@ -7,7 +7,10 @@ seeds) come from ``docs/scenario_properties.json``, written by ``python -m auvbe
 
 from __future__ import annotations
 
+import argparse
 import json
+import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -60,5 +63,13 @@ def scenario_table() -> str:
     return "\n".join(lines)
 
 
-if __name__ == "__main__":
+def main(argv: Sequence[str] | None = None) -> int:
+    """Print the table (no options; ``--help`` describes the command)."""
+    parser = argparse.ArgumentParser(prog="python -m auvbench.scenarios.table", description=__doc__.splitlines()[0])
+    parser.parse_args(argv)
     print(scenario_table())
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
