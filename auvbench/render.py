@@ -1,9 +1,13 @@
 """Top-down view of a world: target, obstacles with their collision, unsafe and detection circles, the vehicle
-and its trail. Drawn with matplotlib (the ``plot`` extra), imported only when rendering is asked for."""
+and its trail.
+
+The env's frames (``rgb_array``, ``human``) are drawn with numpy by :mod:`auvbench.raster` (about a millisecond a
+frame, no extra package); ``human`` shows them in a matplotlib window (the ``plot`` extra). :func:`draw_layout`
+draws a layout on matplotlib axes for the paper's figures.
+"""
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -60,35 +64,42 @@ def draw_layout(ax: Any, layout: ScenarioSpec, obstacle_positions: list[tuple[fl
 
 
 class TopDownRenderer:
-    """Renders a world as an RGB array (``rgb_array``) or in a window (``human``)."""
+    """Renders a world as an RGB array (``rgb_array``) or in a window (``human``), frames ``(480, 720, 3)``."""
 
     def __init__(self, render_mode: str) -> None:
+        from auvbench.raster import FrameDrawer
+
         self.render_mode = render_mode
-        self._plt = _pyplot("Agg" if render_mode == "rgb_array" else None)
+        self._drawer = FrameDrawer()
+        self._plt: Any = None
+        self._image: Any = None
         if render_mode == "human":
+            self._plt = _pyplot(None)
             self._plt.ion()
-        self._figure = self._plt.figure(figsize=FIGURE_SIZE, dpi=DPI)
-        self._ax = self._figure.add_subplot(1, 1, 1)
+            self._figure = self._plt.figure(figsize=FIGURE_SIZE, dpi=DPI)
+            self._ax = self._figure.add_axes((0.0, 0.0, 1.0, 1.0))
+            self._ax.set_axis_off()
+
+    def frame(self, layout: ScenarioSpec, world: World, trail: list[tuple[float, float]]) -> np.ndarray:
+        """The frame of ``world`` as a ``(480, 720, 3)`` uint8 array."""
+        vehicle = world.vehicle
+        return self._drawer.draw(
+            layout, world.obstacle_positions, trail, (vehicle.x, vehicle.y, vehicle.psi), world.steps
+        )
 
     def render(self, layout: ScenarioSpec, world: World, trail: list[tuple[float, float]]) -> np.ndarray | None:
-        ax = self._ax
-        ax.clear()
-        draw_layout(ax, layout, world.obstacle_positions)
-        xs, ys = zip(*trail)
-        ax.plot(xs, ys, color="tab:purple", linewidth=1.5)
-        vehicle = world.vehicle
-        heading = vehicle.psi
-        size = 2.5
-        nose = (vehicle.x + size * math.cos(heading), vehicle.y + size * math.sin(heading))
-        left = (vehicle.x + size * 0.6 * math.cos(heading + 2.5), vehicle.y + size * 0.6 * math.sin(heading + 2.5))
-        right = (vehicle.x + size * 0.6 * math.cos(heading - 2.5), vehicle.y + size * 0.6 * math.sin(heading - 2.5))
-        ax.fill(*zip(nose, left, right), color="tab:purple", zorder=4)
-        ax.set_title(f"{layout.name}  step {world.steps}  t = {world.steps * layout.dt:.1f} s")
-        self._figure.canvas.draw()
-        if self.render_mode == "human":
-            self._plt.pause(0.001)
-            return None
-        return np.asarray(self._figure.canvas.buffer_rgba())[..., :3].copy()
+        frame = self.frame(layout, world, trail)
+        if self.render_mode != "human":
+            return frame
+        if self._image is None:
+            self._image = self._ax.imshow(frame)
+        else:
+            self._image.set_data(frame)
+        self._ax.set_title(f"{layout.name}  step {world.steps}  t = {world.steps * layout.dt:.1f} s")
+        self._plt.pause(0.001)
+        return None
 
     def close(self) -> None:
-        self._plt.close(self._figure)
+        if self._plt is not None:
+            self._plt.close(self._figure)
+            self._plt = None

@@ -77,3 +77,20 @@ def test_evaluation_of_test_seeds(benchmark, batched):
     wl.evaluation(wl.EVALUATION_ENV, seeds, batched=True)()  # draws the layouts once, for both
     steps = benchmark.pedantic(wl.evaluation(wl.EVALUATION_ENV, seeds, batched), rounds=1, iterations=1)
     benchmark.extra_info["env_steps_per_call"] = steps
+
+
+@pytest.mark.benchmark(group="6-render-frame")
+@pytest.mark.parametrize("env_id", ["auvbench/DynamicObstacle-v0", "auvbench/RandomDynamic-v1", "Pendulum-v1"])
+def test_rgb_array_frame(benchmark, env_id):
+    """One ``env.render()`` in ``rgb_array`` mid-episode (goal: <= 2 ms; Pendulum draws with pygame)."""
+    if env_id == "Pendulum-v1":
+        pytest.importorskip("pygame")
+    import gymnasium as gym
+    import numpy as np
+
+    with gym.make(env_id, render_mode="rgb_array") as env:
+        env.reset(seed=10_000)
+        for _ in range(60):
+            env.step(np.full(env.action_space.shape, 0.1, dtype=np.float32))
+        env.render()  # the first frame draws the layout's fixed part
+        benchmark.pedantic(env.render, rounds=3 if benchmark.disabled else 300, iterations=1)

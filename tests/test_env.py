@@ -250,7 +250,6 @@ def test_reset_without_seed_draws_training_layouts():
 
 
 def test_rgb_array_render():
-    pytest.importorskip("matplotlib")
     with gym.make("auvbench/DynamicObstacle-v0", render_mode="rgb_array") as env:
         env.reset(seed=0)
         env.step(np.zeros(1, dtype=np.float32))

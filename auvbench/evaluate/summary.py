@@ -83,9 +83,7 @@ def env_spaces(scenario: Scenario, env_kwargs: Mapping[str, Any]) -> tuple[gym.S
         env.close()
 
 
-def fitting_scenarios(
-    agent_paths: Sequence[str | Path], env_kwargs: Mapping[str, Any] | None = None
-) -> list[Scenario]:
+def fitting_scenarios(agent_paths: Sequence[str | Path], env_kwargs: Mapping[str, Any] | None = None) -> list[Scenario]:
     """The current scenarios whose spaces (under ``env_kwargs``) fit every agent; an error if none does.
 
     The paper scenarios observe one obstacle slot (6 numbers), the v1 random ones four (12 numbers), so an agent
