@@ -18,8 +18,13 @@ import yaml
 from baselines.algorithms import get_algorithm
 
 CONFIG_DIR = Path(__file__).parent / "configs"
-ZOO_KEYS = {"policy", "n_timesteps"}
+ZOO_KEYS = {"policy", "n_timesteps", "monitor_kwargs"}
 """Keys of an rl-zoo3 block that are not constructor arguments of the algorithm."""
+ZOO_ONLY_KEYS = {"monitor_kwargs"}
+"""Keys only rl-zoo3 reads: ``baselines.train`` builds its own Monitor, so they are checked and left out of the
+resolved block (and of a run's ``config.yml``)."""
+MONITOR_INFO_KEYWORDS = ["is_success", "layout_seed"]
+"""The ``info`` keys a Monitor CSV records: success for the evaluator's ``--logs``, the layout of each episode."""
 RESERVED_KEYS = {"seed", "device", "verbose"}
 """Constructor arguments that every run sets itself (from --seed; CPU; quiet)."""
 
@@ -53,10 +58,21 @@ def load_hyperparameters(algo: str, scenario: str, config_dir: Path = CONFIG_DIR
     for key in ("policy", "n_timesteps"):
         if key not in block:
             raise ValueError(f"{path}: block {scenario!r}: missing {key!r}")
-    resolved = dict(block)
+    if "monitor_kwargs" in block:
+        check_monitor_kwargs(block["monitor_kwargs"], f"{path}: block {scenario!r}")
+    resolved = {key: value for key, value in block.items() if key not in ZOO_ONLY_KEYS}
     if isinstance(resolved.get("train_freq"), list):
         resolved["train_freq"] = tuple(resolved["train_freq"])
     return resolved
+
+
+def check_monitor_kwargs(monitor_kwargs: Any, where: str) -> None:
+    """rl-zoo3's ``monitor_kwargs`` as this project writes them: a mapping (not a string for rl-zoo3 to eval)
+    with ``info_keywords`` listing ``MONITOR_INFO_KEYWORDS`` and ``reset_keywords: []`` (SB3's Monitor adds the
+    two, so both must be lists when YAML gives lists)."""
+    expected = {"reset_keywords": [], "info_keywords": MONITOR_INFO_KEYWORDS}
+    if monitor_kwargs != expected:
+        raise ValueError(f"{where}: monitor_kwargs must be {expected}, got {monitor_kwargs!r}")
 
 
 def constructor_arguments(cls: type) -> set[str]:

@@ -5,6 +5,12 @@
 # Read with yaml.safe_load (baselines/config.py); nothing is eval()-ed.
 default: &default
   policy: MlpPolicy
+  # rl-zoo3 only (baselines.train builds its own Monitor, with is_success): the Monitor CSV gets is_success, which
+  # python -m auvbench.evaluate --logs needs, and the layout seed of each episode. reset_keywords is given as a
+  # list because SB3's Monitor adds it to info_keywords.
+  monitor_kwargs:
+    reset_keywords: []
+    info_keywords: [is_success, layout_seed]
   # Upper bound of the paper protocol (500 episodes x at most 300 steps); baselines.train stops at the
   # episode budget first. rl-zoo3 reads this key as the timestep budget.
   n_timesteps: 150000
