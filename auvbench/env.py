@@ -11,9 +11,9 @@ import numpy as np
 
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
-from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reward_constants
+from auvbench.fast_step import LayoutConstants, fused_step, info_arrays, layout_constants, reward_constants
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
-from auvbench.reward import RewardConfig, reward_terms, total_reward
+from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
 from auvbench.world import World
 
@@ -153,7 +153,7 @@ class AUVEnv(gym.Env):
         self.world = World(self.layout, self.model)
         self._fast = self._fast_constants()
         self.trail = [(self.world.vehicle.x, self.world.vehicle.y)]
-        info = self._info({})
+        info = self._info(dict.fromkeys(TERM_NAMES, 0.0))  # the keys of every step's terms, none earned yet
         if self.render_mode == "human":
             self.render()
         return self.observation_type.observe(self.world, self.np_random), info
@@ -177,8 +177,8 @@ class AUVEnv(gym.Env):
         world = self.world
         self.trail.append(info["position"])
         if terminated or world.steps >= self.layout.max_episode_steps:
-            info["min_distance"] = list(world.min_distances)
-            info["min_clearance"] = world.min_clearances
+            info["min_distance"] = np.array(world.min_distances, dtype=np.float64)
+            info["min_clearance"] = np.array(world.min_clearances, dtype=np.float64)
         if self.render_mode == "human":
             self.render()
         return obs, reward, terminated, False, info
@@ -224,15 +224,19 @@ def step_info(world: World, terms: dict[str, float], layout_seed: int) -> dict[s
     vehicle, events = world.vehicle, world.events
     layout = world.layout
     sensor_range = layout.sensor_range
+    detected = [d <= o.radius + sensor_range for d, o in zip(events.distances, layout.obstacles)]
+    position, obstacle_positions, distances, detected_flags, unsafe_flags = info_arrays(
+        vehicle.x, vehicle.y, list(world.obstacle_positions), list(events.distances), detected, list(events.unsafe)
+    )
     return {
-        "position": (vehicle.x, vehicle.y),
+        "position": position,
         "heading": vehicle.psi,
         "speed": math.hypot(vehicle.u, vehicle.v),
         "rudder": vehicle.delta,
-        "obstacle_positions": list(world.obstacle_positions),
-        "obstacle_distances": list(events.distances),
-        "detected": [d <= o.radius + sensor_range for d, o in zip(events.distances, layout.obstacles)],
-        "in_unsafe_zone": list(events.unsafe),
+        "obstacle_positions": obstacle_positions,
+        "obstacle_distances": distances,
+        "detected": detected_flags,
+        "in_unsafe_zone": unsafe_flags,
         "is_success": events.success and not events.collision,
         "collision": events.collision,
         "out_of_bounds": events.out_of_bounds,

@@ -122,6 +122,11 @@ def event_reward(
     }
 
 
+TERM_NAMES = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success")
+"""The names of the reward terms, in the order of :func:`reward_terms` (the ``reset`` info gives each as 0.0, so
+every info carries the same keys)."""
+
+
 def total_reward(terms: dict[str, float]) -> float:
     """Eq. 16: ``r_total = r_t + r_o + r_e`` (the sum of every named term)."""
     return sum(terms.values())

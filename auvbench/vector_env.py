@@ -18,10 +18,11 @@ the same trajectories to 1e-9 for the same seeds and actions (``tests/test_vecto
   compiled loops (:mod:`auvbench.vector_kernels`); without numba (or for the sonar), numpy over ``(num_envs,
   max_obstacles)`` arrays and the model's numpy ``step_batch``. Layouts with fewer obstacles are padded with
   masked slots.
-* ``info`` holds arrays: ``is_success``, ``collision``, ``out_of_bounds``, ``unsafe``, ``layout_seed`` and the
-  ``reward_terms`` by name, every step; ``min_distance`` and ``min_clearance`` (NaN in padded slots) with their
-  ``_min_distance`` mask where an episode ended. The per-obstacle arrays of the single env's info are the
-  attributes :attr:`obstacle_positions`, :attr:`obstacle_distances`, :attr:`detected` and :attr:`in_unsafe_zone`.
+* ``info`` holds arrays: ``is_success``, ``collision``, ``out_of_bounds``, ``unsafe``, ``layout_seed``,
+  ``position`` ``(num_envs, 2)``, ``heading``, ``obstacle_distances`` ``(num_envs, max_obstacles)`` (NaN in padded
+  slots) and the ``reward_terms`` by name, every step; ``min_distance`` and ``min_clearance`` (NaN in padded
+  slots) with their ``_min_distance`` mask where an episode ended. The single env's other per-obstacle arrays
+  are the attributes :attr:`obstacle_positions`, :attr:`detected` and :attr:`in_unsafe_zone`.
 """
 
 from __future__ import annotations
@@ -691,6 +692,9 @@ class AUVVectorEnv(VectorEnv):
             "out_of_bounds": self.out_of_bounds.copy(),
             "unsafe": self.in_unsafe_zone.any(axis=1),
             "layout_seed": self.layout_seed.copy(),
+            "position": self.vehicle[:, :2].copy(),
+            "heading": self.vehicle[:, 2].copy(),
+            "obstacle_distances": np.where(s["mask"], self.obstacle_distances, np.nan),
         }
         if terms:
             info["reward_terms"] = terms

@@ -67,7 +67,7 @@ def test_same_seed_same_rollout(env_id):
     for a, b in zip(runs[0], runs[1], strict=True):
         np.testing.assert_array_equal(a[0], b[0])
         assert a[1:4] == b[1:4]
-        assert a[4]["position"] == b[4]["position"]
+        np.testing.assert_array_equal(a[4]["position"], b[4]["position"])
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -268,3 +268,25 @@ def test_import_is_quiet_light_and_registers_everything():
     assert result.stdout == ""
     assert float(result.stderr) < 1.0
     assert auvbench.__version__
+
+
+@pytest.mark.parametrize("env_id", ["auvbench/DynamicObstacle-v0", "auvbench/RandomStatic-v1"])
+def test_info_values_are_numpy_arrays_or_scalars(env_id):
+    """Vector envs stack arrays and scalars into (num_envs, ...) arrays; tuples and lists become object arrays."""
+    with gym.make(env_id) as env:
+        steps = rollout(env, 10_000, lambda _env: straight_ahead())
+    reset_info, final = steps[0][4], steps[-1][4]
+    n = len(env.unwrapped.layout.obstacles)
+    shapes = {"position": (2,), "obstacle_positions": (n, 2), "obstacle_distances": (n,), "detected": (n,),
+              "in_unsafe_zone": (n,), "min_distance": (n,), "min_clearance": (n,)}  # fmt: skip
+    for info in (reset_info, final):
+        for key, value in info.items():
+            if key == "reward_terms":
+                assert all(isinstance(v, float) for v in value.values())
+            elif key in shapes:
+                assert isinstance(value, np.ndarray) and value.shape == shapes[key], key
+                assert value.dtype == (bool if key in ("detected", "in_unsafe_zone") else np.float64), key
+            else:
+                assert isinstance(value, (bool, int, float, np.bool_)), key
+    assert set(reset_info["reward_terms"]) == set(final["reward_terms"])  # the same keys from reset on
+    assert all(v == 0.0 for v in reset_info["reward_terms"].values())

@@ -19,6 +19,18 @@ def _reference_env(env_id: str, **kwargs) -> gym.Env:
     return env
 
 
+def assert_same_info(a: dict, b: dict, context: str) -> None:
+    """Equal infos: the same keys in the same order, arrays of the same dtype and shape with the same bytes."""
+    assert list(a) == list(b), context
+    for key, value in a.items():
+        if isinstance(value, np.ndarray):
+            other = b[key]
+            assert isinstance(other, np.ndarray) and value.dtype == other.dtype, f"{context}: {key}"
+            assert value.shape == other.shape and value.tobytes() == other.tobytes(), f"{context}: {key}"
+        else:
+            assert value == b[key], f"{context}: {key}"
+
+
 def _assert_same_episodes(env_id: str, n_steps: int = 400, **kwargs) -> None:
     fast, reference = gym.make(env_id, **kwargs), _reference_env(env_id, **kwargs)
     actions = np.random.default_rng(3).uniform(-1.2, 1.2, (n_steps, 1)).astype(np.float32)
@@ -32,8 +44,7 @@ def _assert_same_episodes(env_id: str, n_steps: int = 400, **kwargs) -> None:
         context = f"{env_id} {kwargs} step {t}"
         assert out_fast[0].tobytes() == out_reference[0].tobytes(), context
         assert out_fast[1:4] == out_reference[1:4], context
-        assert out_fast[4] == out_reference[4], context
-        assert list(out_fast[4]) == list(out_reference[4]), context  # the same keys in the same order
+        assert_same_info(out_fast[4], out_reference[4], context)
         assert fast.unwrapped.world.events == reference.unwrapped.world.events, context
         assert fast.unwrapped.world.min_distances == reference.unwrapped.world.min_distances, context
         if out_fast[2] or out_fast[3]:

@@ -26,6 +26,15 @@ def post_step_path(request, monkeypatch):
     return request.param
 
 
+def _compare_state_info(info: dict, i: int, single_info: dict) -> None:
+    """The batch's ``position``, ``heading`` and ``obstacle_distances`` (NaN-padded) equal the single env's."""
+    np.testing.assert_allclose(info["position"][i], single_info["position"], rtol=0, atol=TOLERANCE)
+    assert info["heading"][i] == pytest.approx(single_info["heading"], abs=TOLERANCE)
+    count = len(single_info["obstacle_distances"])
+    np.testing.assert_allclose(info["obstacle_distances"][i][:count], single_info["obstacle_distances"], atol=TOLERANCE)
+    assert np.isnan(info["obstacle_distances"][i][count:]).all()
+
+
 def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **kwargs) -> None:
     """Step the batch and ``n_envs`` single envs (reset(seed=seed + i), reset() after an episode) side by side."""
     batch = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
@@ -36,6 +45,7 @@ def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **
         single_obs, single_info = env.reset(seed=seed + i)
         np.testing.assert_allclose(observations[i], single_obs, rtol=0, atol=TOLERANCE)
         assert info["layout_seed"][i] == single_info["layout_seed"]
+        _compare_state_info(info, i, single_info)
     done = [False] * n_envs
     episodes_ended = 0
     for t in range(n_steps):
@@ -58,6 +68,7 @@ def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **
                     )
             done[i] = expected[1] or expected[2]
             context = f"{env_id} {kwargs} step {t} env {i}"
+            _compare_state_info(info, i, single_info)
             np.testing.assert_allclose(observations[i], single_obs, rtol=0, atol=TOLERANCE, err_msg=context)
             assert rewards[i] == pytest.approx(expected[0], abs=TOLERANCE), context
             assert (bool(terminated[i]), bool(truncated[i])) == expected[1:], context

@@ -14,7 +14,7 @@ from pettingzoo.utils.conversions import parallel_to_aec
 from auvbench.env import AUVEnv, rudder_fraction, step_info
 from auvbench.multiagent import obstacles
 from auvbench.multiagent.routes import auv_layouts
-from auvbench.reward import reward_terms, total_reward
+from auvbench.reward import TERM_NAMES, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Motion, Scenario, ScenarioSpec
 from auvbench.world import World
 
@@ -187,7 +187,7 @@ class AUVParallelEnv(ParallelEnv):
         self.agents = self._auv_names + list(self._obstacle_index)
         observations = {name: self._single.observation_type.observe(w, self.np_random) for name, w in self._auvs()}
         observations.update(self._obstacle_observations())
-        infos = {name: step_info(w, {}, self.layout_seed) for name, w in self._auvs()}
+        infos = {name: step_info(w, dict.fromkeys(TERM_NAMES, 0.0), self.layout_seed) for name, w in self._auvs()}
         infos.update(self._obstacle_infos())
         if self.render_mode == "human":
             self.render()
@@ -221,8 +221,8 @@ class AUVParallelEnv(ParallelEnv):
             self.trails[i].append((world.vehicle.x, world.vehicle.y))
             info = step_info(world, terms, self.layout_seed)
             if terminated or truncated:
-                info["min_distance"] = list(world.min_distances)
-                info["min_clearance"] = world.min_clearances
+                info["min_distance"] = np.array(world.min_distances, dtype=np.float64)
+                info["min_clearance"] = np.array(world.min_clearances, dtype=np.float64)
             observations[name] = self._single.observation_type.observe(world, self.np_random)
             rewards[name], terminations[name], infos[name] = total_reward(terms), terminated, info
             self._active[i] = not terminated

@@ -49,7 +49,7 @@ def test_obstacle_velocity_is_clipped_by_norm_to_its_speed():
     x, y = infos["auv_0"]["obstacle_positions"][0]
     assert (x, y) == pytest.approx((25.0 + 0.6 * 0.75 * 0.5, 12.5 + 0.8 * 0.75 * 0.5))
     assert infos["auv_0"]["obstacle_positions"][2] == pytest.approx((86.0 + 0.1 * 0.5, -24.0))
-    assert infos["auv_0"]["obstacle_positions"][1] == (50.0, -1.5)  # static obstacles stay
+    assert tuple(infos["auv_0"]["obstacle_positions"][1]) == (50.0, -1.5)  # static obstacles stay
 
 
 def test_obstacle_observation_holds_its_state_and_the_auvs():
@@ -60,7 +60,7 @@ def test_obstacle_observation_holds_its_state_and_the_auvs():
     for agent, index, velocity in (("obstacle_0", 0, (0.0, -0.75)), ("obstacle_1", 2, (0.0, 0.6))):
         obs = observations[agent]
         assert env.observation_space(agent).contains(obs)
-        assert tuple(obs[:2]) == auv["obstacle_positions"][index]
+        assert tuple(obs[:2]) == tuple(auv["obstacle_positions"][index])
         assert tuple(obs[2:4]) == velocity
         assert tuple(obs[4:7]) == (*auv["position"], auv["heading"])
         assert obs[7] == 1.0
