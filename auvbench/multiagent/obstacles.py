@@ -1,10 +1,13 @@
 """Moving obstacles as agents (SPEC §6): their spaces, their observation, their action, the scripted policy.
 
-Action: the obstacle's velocity in the world frame, ``[v_x, v_y]`` in m/s, ``Box(-bound, bound, (2,), float64)``.
+Action: the obstacle's velocity in the world frame, ``[v_x, v_y]`` in m/s, ``Box(-bound, bound, (2,), float32)``
+(float32 like every space of the env, so wrappers that pad agents to one space, SuperSuit's, accept it; the env
+reads any float action as float64, and the scripted policy gives float64 velocities so it moves the obstacles
+exactly as the single-agent env does).
 The vector is clipped to the obstacle's own maximum speed (its scripted ``motion.speed``) by norm, keeping its
 direction; a NaN or infinite component raises ValueError naming the agent.
 
-Observation (``float64``, world frame, SI units, so that the scripted policy reads the state exactly):
+Observation (``float32``, world frame, SI units; the scripted policy reads the exact float64 state from the env):
 
 | index | observation | unit | bounds |
 |-------|-------------|------|--------|
@@ -35,7 +38,7 @@ SPEED_TOLERANCE = 1e-9  # relative: the rounding of the scripted motion's speed 
 
 def action_space(bound: float) -> spaces.Box:
     """Velocity ``[v_x, v_y]`` in m/s with each component in ``[-bound, bound]``."""
-    return spaces.Box(low=-bound, high=bound, shape=(2,), dtype=np.float64)
+    return spaces.Box(low=-bound, high=bound, shape=(2,), dtype=np.float32)
 
 
 def observation_space(bound: float, arena: Arena, reach: float, n_auvs: int) -> spaces.Box:
@@ -44,9 +47,9 @@ def observation_space(bound: float, arena: Arena, reach: float, n_auvs: int) -> 
     own_high = [arena.x_max + reach, arena.y_max + reach, bound, bound]
     auv_low = [arena.x_min, arena.y_min, -math.pi, 0.0]
     auv_high = [arena.x_max, arena.y_max, math.pi, 1.0]
-    low = np.array(own_low + auv_low * n_auvs, dtype=np.float64)
-    high = np.array(own_high + auv_high * n_auvs, dtype=np.float64)
-    return spaces.Box(low=low, high=high, dtype=np.float64)
+    low = np.array(own_low + auv_low * n_auvs, dtype=np.float32)
+    high = np.array(own_high + auv_high * n_auvs, dtype=np.float32)
+    return spaces.Box(low=low, high=high, dtype=np.float32)
 
 
 def observation(
@@ -56,11 +59,11 @@ def observation(
     vehicles: Sequence[VehicleState],
     active: Sequence[bool],
 ) -> np.ndarray:
-    """The obstacle's own state and every AUV's pose and activity, clipped to ``space``."""
+    """The obstacle's own state and every AUV's pose and activity, clipped to ``space`` (float32)."""
     values = [position[0], position[1], velocity[0], velocity[1]]
     for vehicle, is_active in zip(vehicles, active):
         values.extend((vehicle.x, vehicle.y, vehicle.psi, 1.0 if is_active else 0.0))
-    return np.clip(np.array(values, dtype=np.float64), space.low, space.high)
+    return np.clip(np.array(values, dtype=np.float32), space.low, space.high)
 
 
 def velocity_from_action(agent: str, action: Any, speed: float) -> tuple[float, float]:
@@ -80,9 +83,9 @@ def velocity_from_action(agent: str, action: Any, speed: float) -> tuple[float, 
 class ScriptedObstaclePolicy:
     """The scenario's back-and-forth motion as a policy ``policy(agent, observation) -> velocity``.
 
-    Reads the obstacle's position and last velocity from its observation and its motion segment from the env
-    (the patrol route a script is given), so that stepping the env with it reproduces the scripted scenario exactly
-    (:func:`auvbench.world.scripted_obstacle_velocity`).
+    Reads the obstacle's exact position and last velocity and its motion segment from the env (the patrol route a
+    script is given; the float32 observation is not read), so that stepping the env with it reproduces the
+    scripted scenario exactly (:func:`auvbench.world.scripted_obstacle_velocity`). Its velocities are float64.
     """
 
     def __init__(self, env: Any) -> None:
@@ -90,8 +93,7 @@ class ScriptedObstaclePolicy:
 
     def __call__(self, agent: str, observation: np.ndarray) -> np.ndarray:
         motion: Motion = self.env.obstacle_motion(agent)
-        position = (float(observation[0]), float(observation[1]))
-        velocity = (float(observation[2]), float(observation[3]))
+        position, velocity = self.env.obstacle_state(agent)
         return np.array(scripted_obstacle_velocity(motion, position, velocity, self.env.dt), dtype=np.float64)
 
 

@@ -40,12 +40,12 @@ class AUVParallelEnv(ParallelEnv):
 
     ## Action Space
     AUVs: the single-agent action, ``Box(-1, 1, (1,), float32)`` (rudder command / delta_max). Obstacles:
-    ``Box(-b, b, (2,), float64)``, the velocity ``[v_x, v_y]`` in m/s, clipped by norm to the obstacle's own speed;
+    ``Box(-b, b, (2,), float32)``, the velocity ``[v_x, v_y]`` in m/s, clipped by norm to the obstacle's own speed;
     ``b`` is that speed for a fixed scenario and the family's top speed (0.8 m/s) for the random ones.
 
     ## Observation Space
     AUVs: the single-agent observation (``observation=`` mode; the other AUVs enter the obstacle slots like any
-    obstacle). Obstacles: ``float64``, own position and velocity, then each AUV's position, heading and an
+    obstacle). Obstacles: ``float32``, own position and velocity, then each AUV's position, heading and an
     active flag (table in :mod:`auvbench.multiagent.obstacles`).
 
     ## Rewards
@@ -159,6 +159,15 @@ class AUVParallelEnv(ParallelEnv):
         motion = self._layout.obstacles[self._obstacle_index[agent]].motion
         assert motion is not None
         return motion
+
+    def obstacle_state(self, agent: str) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Obstacle agent ``agent``'s exact position (m) and last velocity (m/s), as float64 (its observation
+        holds them as float32)."""
+        if agent not in self._obstacle_index:
+            raise KeyError(f"{agent!r} is not an obstacle agent of this episode; they are {list(self._obstacle_index)}")
+        index = self._obstacle_index[agent]
+        world = self.worlds[0]
+        return world.obstacle_positions[index], world.obstacle_velocities[index]
 
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None

@@ -17,7 +17,9 @@ def test_dynamic_obstacle_has_one_agent_per_moving_obstacle():
     observations, infos = env.reset(seed=0)
     assert env.agents == ["auv_0", "obstacle_0", "obstacle_1"] == env.possible_agents
     assert [infos[a]["obstacle_index"] for a in ("obstacle_0", "obstacle_1")] == [0, 2]
-    assert [float(env.action_space(a).high[0]) for a in ("obstacle_0", "obstacle_1")] == [0.75, 0.6]
+    assert [env.action_space(a).high[0] for a in ("obstacle_0", "obstacle_1")] == [np.float32(0.75), np.float32(0.6)]
+    assert {env.observation_space(a).dtype for a in env.agents} == {env.action_space(a).dtype for a in env.agents}
+    assert {env.observation_space(a).dtype for a in env.agents} == {np.dtype(np.float32)}  # SuperSuit pads them
     assert env.action_space("auv_0").shape == (1,)
     assert env.observation_space("auv_0").shape == (6,)
     assert env.observation_space("obstacle_0").shape == (4 + 4,)
@@ -60,9 +62,10 @@ def test_obstacle_observation_holds_its_state_and_the_auvs():
     for agent, index, velocity in (("obstacle_0", 0, (0.0, -0.75)), ("obstacle_1", 2, (0.0, 0.6))):
         obs = observations[agent]
         assert env.observation_space(agent).contains(obs)
-        assert tuple(obs[:2]) == tuple(auv["obstacle_positions"][index])
-        assert tuple(obs[2:4]) == velocity
-        assert tuple(obs[4:7]) == (*auv["position"], auv["heading"])
+        assert obs.dtype == np.float32
+        np.testing.assert_array_equal(obs[:2], auv["obstacle_positions"][index].astype(np.float32))
+        np.testing.assert_array_equal(obs[2:4], np.float32(velocity))
+        np.testing.assert_array_equal(obs[4:7], np.float32([*auv["position"], auv["heading"]]))
         assert obs[7] == 1.0
 
 
