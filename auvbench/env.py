@@ -230,19 +230,19 @@ def step_info(world: World, terms: dict[str, float], layout_seed: int) -> dict[s
     )
     return {
         "position": position,
-        "heading": vehicle.psi,
-        "speed": math.hypot(vehicle.u, vehicle.v),
-        "rudder": vehicle.delta,
+        "heading": np.float64(vehicle.psi),
+        "speed": np.float64(math.hypot(vehicle.u, vehicle.v)),
+        "rudder": np.float64(vehicle.delta),
         "obstacle_positions": obstacle_positions,
         "obstacle_distances": distances,
         "detected": detected_flags,
         "in_unsafe_zone": unsafe_flags,
-        "is_success": events.success and not events.collision,
-        "collision": events.collision,
-        "out_of_bounds": events.out_of_bounds,
-        "unsafe": any(events.unsafe),
+        "is_success": np.bool_(events.success and not events.collision),
+        "collision": np.bool_(events.collision),
+        "out_of_bounds": np.bool_(events.out_of_bounds),
+        "unsafe": np.bool_(any(events.unsafe)),
         "reward_terms": terms,
-        "layout_seed": layout_seed,
+        "layout_seed": np.int64(layout_seed),
     }
 
 

@@ -267,20 +267,21 @@ def fused_step(
     position, obstacle_positions, obstacle_distances, detected_flags, unsafe_flags = info_arrays(
         x, y, positions if static_positions is None else static_positions, distances, detected, unsafe
     )
+    f64, b = np.float64, np.bool_  # numpy scalars: what TorchRL's info reader takes (the same floats)
     info = {  # env.step_info
         "position": position,
-        "heading": psi,
-        "speed": hypot(vehicle[3], vehicle[4]),
-        "rudder": vehicle[6],
+        "heading": f64(psi),
+        "speed": f64(hypot(vehicle[3], vehicle[4])),
+        "rudder": f64(vehicle[6]),
         "obstacle_positions": obstacle_positions,
         "obstacle_distances": obstacle_distances,
         "detected": detected_flags,
         "in_unsafe_zone": unsafe_flags,
-        "is_success": is_success,
-        "collision": collision,
-        "out_of_bounds": out_of_bounds,
-        "unsafe": inside,
+        "is_success": b(is_success),
+        "collision": b(collision),
+        "out_of_bounds": b(out_of_bounds),
+        "unsafe": b(inside),
         "reward_terms": terms,
-        "layout_seed": layout_seed,
+        "layout_seed": np.int64(layout_seed),
     }
     return np.array(values, dtype=np.float32), sum(terms.values()), collision or success or out_of_bounds, info

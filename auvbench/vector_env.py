@@ -704,6 +704,11 @@ class AUVVectorEnv(VectorEnv):
             info["_min_distance"] = info["_min_clearance"] = ended
         return info
 
+    @property
+    def autoreset_mode(self) -> AutoresetMode:
+        """The autoreset mode (also ``metadata["autoreset_mode"]``), the attribute gymnasium's own vector envs have."""
+        return self.metadata["autoreset_mode"]
+
     def close_extras(self, **kwargs: Any) -> None:
         self.template.close()
 

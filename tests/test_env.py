@@ -272,7 +272,8 @@ def test_import_is_quiet_light_and_registers_everything():
 
 @pytest.mark.parametrize("env_id", ["auvbench/DynamicObstacle-v0", "auvbench/RandomStatic-v1"])
 def test_info_values_are_numpy_arrays_or_scalars(env_id):
-    """Vector envs stack arrays and scalars into (num_envs, ...) arrays; tuples and lists become object arrays."""
+    """Vector envs stack arrays and numpy scalars into (num_envs, ...) arrays; tuples and lists become object
+    arrays, which TorchRL cannot read."""
     with gym.make(env_id) as env:
         steps = rollout(env, 10_000, lambda _env: straight_ahead())
     reset_info, final = steps[0][4], steps[-1][4]
@@ -286,7 +287,7 @@ def test_info_values_are_numpy_arrays_or_scalars(env_id):
             elif key in shapes:
                 assert isinstance(value, np.ndarray) and value.shape == shapes[key], key
                 assert value.dtype == (bool if key in ("detected", "in_unsafe_zone") else np.float64), key
-            else:
-                assert isinstance(value, (bool, int, float, np.bool_)), key
+            else:  # numpy scalars: TorchRL's info reader takes them, not Python floats and bools
+                assert isinstance(value, (np.float64, np.bool_, np.int64)), key
     assert set(reset_info["reward_terms"]) == set(final["reward_terms"])  # the same keys from reset on
     assert all(v == 0.0 for v in reset_info["reward_terms"].values())
