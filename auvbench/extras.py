@@ -18,6 +18,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "video": ("PIL",),
     "eval": ("stable_baselines3", "torch", "pandas", "tqdm", "scipy", "jsonschema", "matplotlib"),
     "ray": ("ray",),
+    "peers": ("rl_zoo3", "supersuit", "torchrl"),
 }
 """Extra -> the import names of its packages (``pyproject.toml``'s ``[project.optional-dependencies]``; a test
 keeps them in step)."""

@@ -48,7 +48,7 @@ def test_every_command_answers_help(module: str) -> None:
 def test_extra_modules_match_pyproject() -> None:
     tomllib = pytest.importorskip("tomllib")
     extras = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["optional-dependencies"]
-    import_names = {"stable-baselines3": "stable_baselines3", "pyyaml": "yaml", "pillow": "PIL", "ray": "ray"}
+    import_names = {"stable-baselines3": "stable_baselines3", "pyyaml": "yaml", "pillow": "PIL", "rl-zoo3": "rl_zoo3"}
     for extra, modules in EXTRA_MODULES.items():
         declared = {re.split(r"[\[<>=]", requirement)[0].lower() for requirement in extras[extra]}
         assert set(modules) == {import_names.get(name, name) for name in declared}, extra
