@@ -1,4 +1,4 @@
-"""The single env's step fused into one function for the default observation (issue 8: a step as cheap as
+"""The single env's step fused into one function for the default observation (docs/speed.md: a step as cheap as
 Pendulum's).
 
 :func:`fused_step` computes exactly what ``World.step``, ``reward.reward_terms``,

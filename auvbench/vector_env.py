@@ -1,4 +1,4 @@
-"""The native batched env: :class:`AUVVectorEnv`, arrays over the batch (issue 8; SPEC §2-§5).
+"""The native batched env: :class:`AUVVectorEnv`, arrays over the batch (SPEC §2-§5).
 
 ``gymnasium.make_vec("auvbench/RandomDynamic-v0", num_envs=1024)`` returns it (every id registers it as its
 ``vector_entry_point``). Sub-environment ``i`` is :class:`~auvbench.env.AUVEnv` with the same kwargs, and gives

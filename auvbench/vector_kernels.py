@@ -1,4 +1,4 @@
-"""The batched env's events, reward and observation as one loop over the sub-envs, for numba (issue 8).
+"""The batched env's events, reward and observation as one loop over the sub-envs, for numba (docs/speed.md).
 
 :func:`post_step` and :func:`move_obstacles` are plain Python over arrays and ``math`` so that ``numba.njit``
 compiles them (through :func:`auvbench.accel.compiled_vector_kernels`); they do per sub-env what

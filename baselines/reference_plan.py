@@ -1,4 +1,4 @@
-"""The reference runs of issue 7, in priority order, and the resumable driver that trains them.
+"""The reference runs (docs/reproduction.md), in priority order, and the resumable driver that trains them.
 
     python -m baselines.reference_plan run --out leaderboard/reference/runs --workers 2
     python -m baselines.reference_plan status --out leaderboard/reference/runs

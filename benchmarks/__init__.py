@@ -1,2 +1,2 @@
-"""Speed benchmarks of auvbench against well-known peers (issue 8): ``pytest benchmarks`` and
+"""Speed benchmarks of auvbench against well-known peers (docs/speed.md): ``pytest benchmarks`` and
 ``python -m benchmarks.report``."""

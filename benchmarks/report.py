@@ -1,4 +1,4 @@
-"""Print the speed table of issue 8: ``python -m benchmarks.report [--quick] [--update docs/speed.md]``.
+"""Print the speed table (docs/speed.md): ``python -m benchmarks.report [--quick] [--update docs/speed.md]``.
 
 Each target's two workloads (:mod:`benchmarks.workloads`) run in alternating rounds in this one process and
 the table shows the median rate of each and their ratio, because absolute times on a shared machine drift.
@@ -97,7 +97,7 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
     ]
     rows += [
         Target(
-            "2. batched env, 1024 envs, v1 layouts (cold autoresets: nothing cached)",
+            "3. batched env, 1024 envs, v1 layouts (cold autoresets: nothing cached)",
             f"{env_id} x1024 native",
             f"{wl.PEER_ENV} x64 SyncVectorEnv",
             lambda env_id=env_id: wl.vector_env(env_id, 1024, batch_steps, "vector_entry_point"),

@@ -1,4 +1,4 @@
-"""pytest-benchmark pairs of issue 8: ``pytest benchmarks`` (each group is auvbench beside its peer).
+"""pytest-benchmark pairs (docs/speed.md): ``pytest benchmarks`` (each group is auvbench beside its peer).
 
 Nothing here asserts a speed. CI runs ``pytest benchmarks --benchmark-disable``, which calls every workload
 once at its smallest size to keep the benchmarks working; ``python -m benchmarks.report`` prints the ratios.

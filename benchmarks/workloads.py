@@ -1,4 +1,4 @@
-"""The timed workloads of issue 8, each a callable doing one unit of work and returning its env steps.
+"""The timed workloads of docs/speed.md, each a callable doing one unit of work and returning its env steps.
 
 Every target is a pair (auvbench and its peer) built from the same function with the same settings, so a
 ratio compares like with like. :mod:`benchmarks.test_speed` times them with pytest-benchmark and

@@ -1,4 +1,4 @@
-"""The optional numba kernels give exactly the pure-Python floats (issue 8; SPEC §2)."""
+"""The optional numba kernels give exactly the pure-Python floats (SPEC §2)."""
 
 from __future__ import annotations
 

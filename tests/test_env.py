@@ -1,4 +1,4 @@
-"""AUVEnv through gym.make, parametrised over every registered id (issue 2, part 6)."""
+"""AUVEnv through gym.make, parametrised over every registered id (SPEC §3-§5)."""
 
 import subprocess
 import sys

@@ -1,4 +1,4 @@
-"""The native batched env equals the single env, sub-env by sub-env (issue 8; SPEC §3-§5)."""
+"""The native batched env equals the single env, sub-env by sub-env (SPEC §3-§5)."""
 
 from __future__ import annotations
 

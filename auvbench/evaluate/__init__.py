@@ -1,4 +1,4 @@
-"""Evaluation of agents on auvbench scenarios (issue 4, SPEC §7): ``python -m auvbench.evaluate``.
+"""Evaluation of agents on auvbench scenarios (SPEC §7): ``python -m auvbench.evaluate``.
 
 * :func:`evaluate_policy` scores any ``obs -> action`` callable on a scenario;
 * :func:`evaluate_agent_files` runs the CLI's whole evaluation of SB3 zips (``agents``);

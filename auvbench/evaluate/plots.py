@@ -1,4 +1,4 @@
-"""The paper's figures, drawn from result documents (issue 4; needs the ``plot`` extra: matplotlib).
+"""The paper's figures, drawn from result documents (SPEC §7; needs the ``plot`` extra: matplotlib).
 
 One PNG per figure:
 

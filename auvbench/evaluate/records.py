@@ -1,4 +1,4 @@
-"""Episode records from the env's ``info`` dicts (issue 4; info keys: docs/architecture.md, SPEC §4).
+"""Episode records from the env's ``info`` dicts (SPEC §7; info keys: docs/architecture.md, SPEC §4).
 
 :class:`RecordBuilder` collects one episode: the ``reset`` info, then each step's reward and info. It
 reads only ``info`` and the layout's obstacle radii, so a batched rollout can keep one builder per

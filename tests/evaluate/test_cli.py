@@ -1,4 +1,4 @@
-"""``python -m auvbench.evaluate`` end to end: a tiny agent trained here is scored through the CLI (issue 4)."""
+"""``python -m auvbench.evaluate`` end to end: a tiny agent trained here is scored through the CLI (SPEC §7)."""
 
 from __future__ import annotations
 

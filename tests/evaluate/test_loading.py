@@ -1,4 +1,4 @@
-"""Safe loading of SB3 zips: the same actions as SB3, and refusal of anything else (issue 4, SPEC §9)."""
+"""Safe loading of SB3 zips: the same actions as SB3, and refusal of anything else (SPEC §9)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The result JSON: contents, schema, stable and atomic writing (issue 4, SPEC §7)."""
+"""The result JSON: contents, schema, stable and atomic writing (SPEC §7)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""evaluate_policy and its seeds (issue 4, SPEC §5: random scenarios use the held-out test seeds)."""
+"""evaluate_policy and its seeds (SPEC §5: random scenarios use the held-out test seeds)."""
 
 from __future__ import annotations
 
