@@ -53,13 +53,14 @@ class AUVEnv(gym.Env):
     `reward="plain"` sets `k_o2 = 0`.
 
     ## Starting State
-    The scenario's start (by default (0, 0), heading 0), surge at cruise speed, sway, yaw rate and rudder zero.
-    Random scenarios draw their layout from the reset seed (training seeds 0-9,999 when no seed is given).
+    The scenario's start (by default (0, 0), heading 0; random in the v1 random scenarios, with a random target),
+    surge at cruise speed, sway, yaw rate and rudder zero. Random scenarios draw their layout from the reset seed
+    (training seeds 0-9,999 when no seed is given; 10,000-10,999 are the held-out test layouts).
 
     ## Episode End
     Terminated on reaching the target (`info["is_success"]`), on a collision (centre distance within the
     obstacle's collision circle) or on leaving the arena. Truncated by the registration's `max_episode_steps`
-    (300 steps of 0.5 s).
+    (300 steps of 0.5 s; 400 in the v1 random scenarios).
 
     ## Arguments
     ```python
@@ -70,8 +71,9 @@ class AUVEnv(gym.Env):
     ```
     * `scenario`: a registered scenario name (or a :class:`~auvbench.scenarios.Scenario`).
     * `dynamics`: vehicle model, `"remus100"` (3-DOF, default) or `"nomoto"` (first-order yaw).
-    * `observation`: `"et"`, `"oracle"` or `"sonar"`; `obstacle_slots`: obstacle slots of et/oracle;
-      `sonar_rays`: beams of sonar.
+    * `observation`: `"et"`, `"blind"` (et with every obstacle field zeroed: the control for learned agents),
+      `"oracle"` or `"sonar"`; `obstacle_slots`: obstacle slots of et/blind/oracle (default: the scenario's, 1 on
+      the paper's and v0, 4 on v1); `sonar_rays`: beams of sonar.
     * `reward`: `"et"` or `"plain"`; `reward_coefficients`: a dict of :class:`~auvbench.reward.RewardConfig` fields.
     * `sensor_range` (m beyond the obstacle surface), `current` (`(speed m/s, direction rad)`),
       `sensor_noise` (`(range std m, bearing std rad)`), `action_delay` (steps), `rudder_failure`
@@ -79,6 +81,8 @@ class AUVEnv(gym.Env):
 
     ## Version History
     * v0: initial release (auvbench 0.1.0).
+    * v1 (the random scenarios only): random start, heading and target, three walls with one gap each across a
+      channel, so that a route that never reads an obstacle fails (`auvbench.scenarios.VERSION_HISTORY`).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
