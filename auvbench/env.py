@@ -11,6 +11,7 @@ import numpy as np
 
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
+from auvbench.env_limits import check_env_kwargs
 from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reward_constants
 from auvbench.observations import EventTriggeredObservation, make_observation
 from auvbench.reward import RewardConfig, reward_terms, total_reward
@@ -76,6 +77,8 @@ class AUVEnv(gym.Env):
     * `sensor_range` (m beyond the obstacle surface), `current` (`(speed m/s, direction rad)`),
       `sensor_noise` (`(range std m, bearing std rad)`), `action_delay` (steps), `rudder_failure`
       (dict of :class:`~auvbench.scenarios.RudderFailure` fields): override the scenario's values.
+    * Upper bounds (:mod:`auvbench.env_limits`): `obstacle_slots` <= 16, `sonar_rays` <= 360, `action_delay` <= 20
+      steps, `sensor_range` <= 100 m, current speed <= 3 m/s, sensor noise std <= 5 m and <= pi/4 rad.
 
     ## Version History
     * v0: initial release (auvbench 0.1.0).
@@ -102,6 +105,10 @@ class AUVEnv(gym.Env):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        check_env_kwargs(
+            obstacle_slots=obstacle_slots, sonar_rays=sonar_rays, sensor_range=sensor_range, current=current,
+            sensor_noise=sensor_noise, action_delay=action_delay,
+        )  # fmt: skip
         self.scenario = scenario if isinstance(scenario, Scenario) else get(scenario)
         self.render_mode = render_mode
         self.model: VehicleModel = accelerate(get_model(dynamics))

@@ -24,7 +24,6 @@ from auvbench.cli_args import parse_env_kwarg
 from auvbench.evaluate.agents import evaluate_agent_files
 from auvbench.evaluate.loading import ALGO_FAMILIES, load_agent
 from auvbench.evaluate.result import dumps_result, write_result
-from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES
 from auvbench.scenarios import Scenario, get
 
 
@@ -91,13 +90,15 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--episodes",
         type=positive_int,
-        help="episodes per agent, on the first held-out test seeds 10000, 10001, ... "
-        f"(default: 1 for fixed scenarios, {DEFAULT_RANDOM_EPISODES} for random ones)",
+        help="episodes per agent, on the first held-out test seeds 10000, 10001, ... (default: the scenario's "
+        "leaderboard protocol: 1 on a fixed scenario, 100 test seeds on a random v0 one, all 1000 from v1 on; "
+        "any other count is marked 'not a leaderboard protocol' in the result)",
     )
     parser.add_argument(
         "--seeds",
         type=parse_seeds,
-        help="explicit reset seeds instead of --episodes, e.g. 10000:10100 or 10000,10007",
+        help="explicit reset seeds instead of --episodes, e.g. 10000:10100 or 10000,10007 (for local use: "
+        "unless they are the canonical seeds the result is marked 'not a leaderboard protocol')",
     )
     parser.add_argument(
         "--trust",

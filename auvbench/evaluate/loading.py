@@ -19,8 +19,17 @@ The algorithm is inferred from the state-dict keys (``actor.mu.weight`` is SAC's
 only that algorithm saves in ``data`` (SAC: ``ent_coef``, ``target_entropy``; PPO: ``clip_range``,
 ``n_epochs``). A SAC variant is named by its replay buffer class (``SAC_VARIANT_BUFFERS``).
 
-Anything that does not fit raises :class:`AgentLoadError` saying which member or field and why.
-``trust=True`` uses SB3's own ``load`` instead, for a user's own files.
+Loading is bounded before anything is decompressed or allocated (SPEC §9): at most ``MAX_MEMBERS``
+members, each at most ``MAX_MEMBER_BYTES`` and all together at most ``MAX_UNCOMPRESSED_BYTES`` uncompressed
+(declared sizes, which :mod:`zipfile` enforces while reading); ``policy.pth`` is itself a zip (torch's
+format) and its members are held to the same total, stored uncompressed as ``torch.save`` writes them,
+with ``data.pkl`` at most ``MAX_PICKLE_BYTES``. Every tensor must be a dense, contiguous float32 CPU tensor
+whose storage holds its claimed shape (a stride-0 tensor claiming 20000 x 20000 weights over one float is
+refused), finite, and all of them together at most ``MAX_PARAMETERS`` values.
+
+Anything that does not fit raises :class:`AgentLoadError` naming the zip and the member or field and why;
+no other exception leaves :func:`load_agent` for a malformed file. ``trust=True`` uses SB3's own ``load``
+instead, for a user's own files.
 """
 
 from __future__ import annotations
@@ -31,6 +40,7 @@ import json
 import re
 import warnings
 import zipfile
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -45,9 +55,30 @@ ALGO_FAMILIES = {"ppo": "ppo", "sac": "sac", "sac-per": "sac", "sac-ere": "sac"}
 SAC_VARIANT_BUFFERS = {"PrioritizedReplayBuffer": "sac-per", "EREReplayBuffer": "sac-ere"}
 """Replay buffer class names (read from the zip's ``replay_buffer_class`` repr) that name a SAC variant."""
 
-MAX_DATA_BYTES = 16 * 2**20
-MAX_POLICY_BYTES = 512 * 2**20
-"""Size limits of the ``data`` and ``policy.pth`` members, checked before they are read."""
+MAX_MEMBERS = 64
+"""Members of the agent zip, and of the ``policy.pth`` archive inside it."""
+MAX_MEMBER_BYTES = 32 * 2**20
+"""Uncompressed size of any one member of the agent zip."""
+MAX_UNCOMPRESSED_BYTES = 64 * 2**20
+"""Uncompressed size of all members of the agent zip together, and of the ``policy.pth`` archive's members."""
+MAX_DATA_BYTES = 4 * 2**20
+"""Uncompressed size of the ``data`` member (SB3's JSON: a few KB)."""
+MAX_PICKLE_BYTES = 2**20
+"""Uncompressed size of ``policy.pth``'s ``data.pkl`` (the state dict's structure, not its weights)."""
+MAX_PARAMETERS = 2_000_000
+"""Values in all tensors of ``policy.pth`` together (actor and critics: the reference SAC holds 0.2M)."""
+MAX_TENSORS = 256
+"""Tensors in ``policy.pth``."""
+_LOAD_ERRORS = (
+    ValueError, TypeError, KeyError, IndexError, AttributeError, OverflowError, RecursionError, RuntimeError,
+    NotImplementedError, EOFError, OSError, zipfile.BadZipFile, zlib.error,
+)  # fmt: skip
+"""What a malformed file can raise from the standard library, json or torch; each becomes an AgentLoadError."""
+_SB3_POLICY_CLASSES = {
+    "sac": ("stable_baselines3.sac.policies", "SACPolicy"),
+    "ppo": ("stable_baselines3.common.policies", "ActorCriticPolicy"),
+}
+"""The ``policy_class`` (module, class) SB3 writes for each family's ``MlpPolicy``."""
 
 _ACTIVATIONS = {
     "ReLU": "ReLU",
@@ -105,6 +136,25 @@ def sha256_file(path: str | Path) -> str:
     return digest.hexdigest()
 
 
+def _check_members(archive: zipfile.ZipFile, where: str) -> None:
+    """Declared uncompressed sizes of every member, one by one and together, before anything is read."""
+    infos = archive.infolist()
+    if len(infos) > MAX_MEMBERS:
+        raise AgentLoadError(f"{where}: refused: {len(infos)} members, limit {MAX_MEMBERS}")
+    total = 0
+    for info in infos:
+        if info.file_size > MAX_MEMBER_BYTES:
+            raise AgentLoadError(
+                f"{where}: refused: member '{info.filename}' is {info.file_size} bytes uncompressed, "
+                f"limit {MAX_MEMBER_BYTES}"
+            )
+        total += info.file_size
+    if total > MAX_UNCOMPRESSED_BYTES:
+        raise AgentLoadError(
+            f"{where}: refused: members hold {total} bytes uncompressed, limit {MAX_UNCOMPRESSED_BYTES}"
+        )
+
+
 def _read_member(archive: zipfile.ZipFile, name: str, limit: int, path: Path) -> bytes:
     try:
         info = archive.getinfo(name)
@@ -112,7 +162,77 @@ def _read_member(archive: zipfile.ZipFile, name: str, limit: int, path: Path) ->
         raise AgentLoadError(f"{path}: refused: no '{name}' member, not an SB3 agent zip") from None
     if info.file_size > limit:
         raise AgentLoadError(f"{path}: refused: member '{name}' is {info.file_size} bytes, limit {limit}")
-    return archive.read(name)
+    try:
+        with archive.open(info) as member:  # zipfile stops at the declared size and checks the CRC
+            return member.read(limit + 1)
+    except _LOAD_ERRORS as error:
+        raise AgentLoadError(f"{path}: refused: member '{name}' cannot be read: {_one_line(error)}") from None
+
+
+def _check_torch_archive(raw: bytes, path: Path) -> None:
+    """``policy.pth`` is torch's zip format: bounded members, stored uncompressed, a small ``data.pkl``."""
+    where = f"{path}: member 'policy.pth'"
+    try:
+        archive = zipfile.ZipFile(io.BytesIO(raw))
+    except _LOAD_ERRORS:
+        raise AgentLoadError(
+            f"{where}: refused: not torch's zip format (torch.save writes a zip archive)"
+        ) from None
+    with archive:
+        _check_members(archive, where)
+        for info in archive.infolist():
+            if info.compress_type != zipfile.ZIP_STORED:
+                raise AgentLoadError(
+                    f"{where}: refused: member '{info.filename}' is compressed; torch.save stores members uncompressed"
+                )
+            if info.filename.endswith("data.pkl") and info.file_size > MAX_PICKLE_BYTES:
+                raise AgentLoadError(
+                    f"{where}: refused: member '{info.filename}' is {info.file_size} bytes, limit {MAX_PICKLE_BYTES}"
+                )
+
+
+def _one_line(error: BaseException) -> str:
+    text = " ".join(str(error).split())
+    return f"{type(error).__name__}: {text[:300]}" if text else type(error).__name__
+
+
+def check_tensors(state: dict[Any, Any], path: str | Path = "agent.zip") -> None:
+    """Every value of a state dict is a dense, contiguous, finite float32 CPU tensor whose storage holds its
+    shape, with at most ``MAX_TENSORS`` tensors and ``MAX_PARAMETERS`` values; AgentLoadError names the tensor."""
+    import torch
+
+    where = f"{path}: member 'policy.pth'"
+    if len(state) > MAX_TENSORS:
+        raise AgentLoadError(f"{where}: refused: {len(state)} tensors, limit {MAX_TENSORS}")
+    total = 0
+    for key, tensor in state.items():
+        if not isinstance(key, str):
+            raise AgentLoadError(f"{where}: refused: parameter name {key!r} is not a string")
+        if not isinstance(tensor, torch.Tensor):
+            raise AgentLoadError(f"{where}: refused: '{key}' is a {type(tensor).__name__}, not a tensor")
+        name = f"{where}: refused: tensor '{key}'"
+        if tensor.layout != torch.strided or tensor.is_nested:
+            raise AgentLoadError(f"{name} has layout {tensor.layout}; only dense (strided) tensors are accepted")
+        if tensor.device.type != "cpu":
+            raise AgentLoadError(f"{name} is on device '{tensor.device.type}'; only CPU tensors with data")
+        if tensor.is_quantized or tensor.dtype != torch.float32:
+            raise AgentLoadError(f"{name} has dtype {tensor.dtype}; only torch.float32 weights are accepted")
+        shape = tuple(tensor.shape)
+        if not tensor.is_contiguous():
+            raise AgentLoadError(
+                f"{name} claims shape {shape} with strides {tuple(tensor.stride())}; only contiguous tensors"
+            )
+        total += tensor.numel()
+        if total > MAX_PARAMETERS:
+            raise AgentLoadError(
+                f"{name} of shape {shape} brings the parameters to {total}, limit {MAX_PARAMETERS}"
+            )
+        needed = (tensor.storage_offset() + tensor.numel()) * tensor.element_size()
+        stored = tensor.untyped_storage().nbytes()
+        if stored < needed:
+            raise AgentLoadError(f"{name} claims shape {shape} ({needed} bytes) over a storage of {stored} bytes")
+        if not bool(torch.isfinite(tensor).all()):
+            raise AgentLoadError(f"{name} holds NaN or infinite values")
 
 
 def _unpickler_reason(error: Exception) -> str:
@@ -124,23 +244,28 @@ def _unpickler_reason(error: Exception) -> str:
 
 
 def read_agent_zip(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
-    """The ``data`` JSON and the ``policy.pth`` state dict of an SB3 zip, without unpickling."""
+    """The ``data`` JSON and the ``policy.pth`` state dict of an SB3 zip, without unpickling, bounded
+    (module docstring); AgentLoadError naming the zip and the member otherwise."""
     import torch
 
     path = Path(path)
     try:
         archive = zipfile.ZipFile(path)
-    except (OSError, zipfile.BadZipFile) as error:
-        raise AgentLoadError(f"{path}: refused: not a readable zip file ({error})") from None
+    except _LOAD_ERRORS as error:
+        raise AgentLoadError(f"{path}: refused: not a readable zip file ({_one_line(error)})") from None
     with archive:
+        _check_members(archive, str(path))
         raw_data = _read_member(archive, "data", MAX_DATA_BYTES, path)
-        raw_policy = _read_member(archive, "policy.pth", MAX_POLICY_BYTES, path)
+        raw_policy = _read_member(archive, "policy.pth", MAX_UNCOMPRESSED_BYTES, path)
     try:
         data = json.loads(raw_data)
+    except RecursionError:
+        raise AgentLoadError(f"{path}: refused: member 'data' is JSON nested too deeply") from None
     except (UnicodeDecodeError, json.JSONDecodeError) as error:
         raise AgentLoadError(f"{path}: refused: member 'data' is not JSON ({error})") from None
     if not isinstance(data, dict):
         raise AgentLoadError(f"{path}: refused: member 'data' must be a JSON object")
+    _check_torch_archive(raw_policy, path)
     try:
         with warnings.catch_warnings():  # torch warns about the pickle protocol of crafted files
             warnings.simplefilter("ignore")
@@ -152,6 +277,7 @@ def read_agent_zip(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
         ) from None
     if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
         raise AgentLoadError(f"{path}: refused: 'policy.pth' must map parameter names to tensors")
+    check_tensors(state, path)
     return data, state
 
 
@@ -184,9 +310,23 @@ def infer_algo(data: dict[str, Any], state: dict[str, Any], path: str | Path = "
             f"{path}: refused: the weights are a {family.upper()} policy but 'data' lacks {missing}; "
             f"only SB3 {family.upper()} zips are accepted"
         )
+    _check_policy_class(data, family, path)
     if family == "sac":
         return SAC_VARIANT_BUFFERS.get(_class_name(data.get("replay_buffer_class")) or "", "sac")
     return family
+
+
+def _check_policy_class(data: dict[str, Any], family: str, path: Path) -> None:
+    """``data.policy_class`` is the family's SB3 ``MlpPolicy`` (read from its plain-text ``__module__`` and
+    ``__init__`` repr), so that another algorithm's zip with a compatible actor (TQC's) is not labelled SAC."""
+    module, name = _SB3_POLICY_CLASSES[family]
+    field = data.get("policy_class")
+    found = (field.get("__module__") if isinstance(field, dict) else None), _class_name(field)
+    if found != (module, name):
+        raise AgentLoadError(
+            f"{path}: refused: member 'data': policy_class is {found[0]}.{found[1]}, but the weights are a "
+            f"{family.upper()} policy, whose SB3 class is {module}.{name}"
+        )
 
 
 def _space_field(data: dict[str, Any], name: str, path: Path) -> dict[str, Any]:
@@ -197,11 +337,14 @@ def _space_field(data: dict[str, Any], name: str, path: Path) -> dict[str, Any]:
     return field
 
 
-def _parse_bounds(text: Any) -> np.ndarray | None:
+def _parse_bounds(text: Any, where: str) -> np.ndarray | None:
     """Numbers of a numpy array repr such as ``'[-1. -1.]'``; None if it is summarised (``...``)."""
     if not isinstance(text, str) or "..." in text:
         return None
-    return np.array(text.replace("[", " ").replace("]", " ").split(), dtype=float)
+    try:
+        return np.array(text.replace("[", " ").replace("]", " ").split(), dtype=float)
+    except ValueError:
+        raise AgentLoadError(f"{where} {text[:80]!r} is not a list of numbers") from None
 
 
 def _check_spaces(
@@ -218,7 +361,7 @@ def _check_spaces(
             raise AgentLoadError(f"{path}: refused: the agent's {name} has shape {shape}, the scenario's {space.shape}")
     field = _space_field(data, "action_space", path)
     for bound in ("low", "high"):
-        saved = _parse_bounds(field.get(bound))
+        saved = _parse_bounds(field.get(bound), f"{path}: refused: member 'data': action_space.{bound}")
         expected = getattr(action_space, bound).ravel()
         if saved is not None and (saved.shape != expected.shape or not np.allclose(saved, expected)):
             raise AgentLoadError(
@@ -309,7 +452,12 @@ def _check_net_arch(net_arch: Any, family: str, hidden: list[int], path: Path) -
     if net_arch is None:
         return
     expected = net_arch.get("pi") if isinstance(net_arch, dict) else net_arch
-    if list(expected) != hidden:
+    if not isinstance(expected, list) or not all(isinstance(n, int) and not isinstance(n, bool) for n in expected):
+        raise AgentLoadError(
+            f"{path}: refused: member 'data': policy_kwargs.net_arch {net_arch!r} is neither a list of layer "
+            "sizes nor a dict whose 'pi' is one"
+        )
+    if expected != hidden:
         raise AgentLoadError(
             f"{path}: refused: policy_kwargs.net_arch {net_arch} does not match the {family.upper()} "
             f"weights' hidden sizes {hidden}"
@@ -411,6 +559,19 @@ def load_agent(
     path = Path(path)
     if algo is not None and algo not in ALGO_FAMILIES:
         raise AgentLoadError(f"algo must be one of {sorted(ALGO_FAMILIES)}, got {algo!r}")
+    try:
+        return _load_agent(path, observation_space, action_space, algo, trust)
+    except AgentLoadError:
+        raise
+    except _LOAD_ERRORS as error:  # a check this module lacks: still the one documented error, naming the zip
+        raise AgentLoadError(
+            f"{path}: refused: members 'data' and 'policy.pth' do not make an allow-listed policy: {_one_line(error)}"
+        ) from None
+
+
+def _load_agent(
+    path: Path, observation_space: spaces.Space, action_space: spaces.Space, algo: str | None, trust: bool
+) -> LoadedAgent:
     data, state = read_agent_zip(path)
     inferred = infer_algo(data, state, path)
     if algo is not None and ALGO_FAMILIES[algo] != ALGO_FAMILIES[inferred]:

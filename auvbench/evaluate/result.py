@@ -9,7 +9,9 @@ steps are control steps; every float is rounded to ``FLOAT_DECIMALS`` decimals.
   applied; null for random scenarios, whose layout changes with the seed).
 * ``auvbench``: ``version``, ``commit`` (git commit of the auvbench source tree, null if not a checkout).
 * ``evaluation``: ``seeds`` (reset seed of each episode), ``episodes_per_agent``, ``deterministic``,
-  ``env_kwargs`` (the ``gymnasium.make`` keyword arguments).
+  ``env_kwargs`` (the ``gymnasium.make`` keyword arguments), ``protocol`` (the name of the scenario's
+  canonical protocol, :mod:`auvbench.scenarios.protocol`, when the seeds and actions are that protocol's,
+  else ``"not a leaderboard protocol"``; results written before this field existed lack it).
 * ``agents``: one per run: ``path``, ``sha256`` (of the file, null for an in-memory policy), ``algo``.
 * ``logs``: one per Monitor CSV: ``path``, ``sha256``, ``episodes``, ``total_steps``,
   ``steps_to_convergence`` (int or null).
@@ -47,6 +49,7 @@ from auvbench.evaluate.loading import sha256_file
 from auvbench.evaluate.rollout import AgentEvaluation
 from auvbench.files import write_atomic
 from auvbench.metrics import EpisodeRecord
+from auvbench.scenarios.protocol import protocol_label
 
 SCHEMA_VERSION = 1
 FLOAT_DECIMALS = 6
@@ -197,6 +200,7 @@ def build_result(
             "episodes_per_agent": len(first.seeds),
             "deterministic": first.deterministic,
             "env_kwargs": dict(first.env_kwargs),
+            "protocol": protocol_label(scenario, first.seeds, first.deterministic),
         },
         "agents": [{"path": a.path, "sha256": a.sha256, "algo": a.algo} for a in agents],
         "logs": log_entries,

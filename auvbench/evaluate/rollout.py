@@ -17,10 +17,11 @@ import gymnasium as gym
 from auvbench.evaluate.records import RecordBuilder
 from auvbench.metrics import EpisodeRecord
 from auvbench.scenarios import TEST_SEEDS, Scenario, get
+from auvbench.scenarios.protocol import V0_RANDOM_EPISODES, protocol_for
 
-DEFAULT_RANDOM_EPISODES = 100
-"""Episodes per agent on a random scenario when neither seeds nor a count is given: the first
-``DEFAULT_RANDOM_EPISODES`` held-out test seeds (SPEC §5)."""
+DEFAULT_RANDOM_EPISODES = V0_RANDOM_EPISODES
+"""Episodes per agent of a random scenario's version 0 by default (its canonical protocol,
+:mod:`auvbench.scenarios.protocol`; later versions use all 1,000 test seeds)."""
 
 Policy = Callable[[Any], Any]
 
@@ -48,10 +49,9 @@ class AgentEvaluation:
 
 
 def resolve_seeds(scenario: Scenario, seeds: Sequence[int] | None, n_episodes: int | None) -> list[int]:
-    """The reset seeds of an evaluation: explicit ``seeds``, else the first test seeds.
-
-    Fixed scenarios default to one episode (the layout is fixed; the seed only drives sensor noise),
-    random ones to ``DEFAULT_RANDOM_EPISODES`` of the held-out test seeds 10,000-10,999.
+    """The reset seeds of an evaluation: explicit ``seeds``, else the first ``n_episodes`` test seeds, else
+    the scenario's canonical protocol (:func:`auvbench.scenarios.protocol.protocol_for`: one episode on a
+    fixed scenario, the held-out test seeds on a random one).
     """
     if n_episodes is not None and (isinstance(n_episodes, bool) or n_episodes < 1):
         raise ValueError(f"n_episodes must be an int >= 1, got {n_episodes!r}")
@@ -62,7 +62,9 @@ def resolve_seeds(scenario: Scenario, seeds: Sequence[int] | None, n_episodes: i
         if n_episodes is not None and n_episodes != len(chosen):
             raise ValueError(f"n_episodes={n_episodes} but {len(chosen)} seeds were given")
         return chosen
-    count = n_episodes or (DEFAULT_RANDOM_EPISODES if scenario.randomised else 1)
+    if n_episodes is None:
+        return list(protocol_for(scenario).seeds)
+    count = n_episodes
     if count > len(TEST_SEEDS):
         raise ValueError(f"n_episodes must be <= {len(TEST_SEEDS)} (the test seeds), got {count}")
     return list(TEST_SEEDS[:count])

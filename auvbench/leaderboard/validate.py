@@ -21,6 +21,7 @@ from typing import Any
 from auvbench import scenarios
 from auvbench.evaluate.loading import sha256_file
 from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
+from auvbench.scenarios.protocol import canonical_protocol
 
 MAX_JSON_BYTES = 50_000_000
 MAX_FILE_BYTES = 10_000_000
@@ -170,8 +171,13 @@ def _check_scenario(scenario: Mapping[str, Any], where: str, registry: Registry)
     return problems
 
 
+def _seed_list(seeds: list[int]) -> str:
+    return f"{len(seeds)} seeds {seeds[:5]}{' ...' if len(seeds) > 5 else ''}"
+
+
 def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -> list[str]:
-    """Env kwargs may not override the registered time limit or checks; random layouts use held-out seeds."""
+    """The scenario version's canonical protocol (seeds, episodes, deterministic actions) and no env kwarg
+    that overrides the registered task."""
     evaluation = result["evaluation"]
     problems = [
         f"{where}.evaluation.env_kwargs.{key}: {evaluation['env_kwargs'][key]!r}: gymnasium.make's own "
@@ -179,18 +185,30 @@ def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -
         for key in MAKE_ARGUMENTS
         if key in evaluation["env_kwargs"]
     ]
-    test_seeds = scenarios.TEST_SEEDS
-    outside = [seed for seed in evaluation["seeds"] if seed not in test_seeds]
-    if randomised and outside:
+    if "scenario" in evaluation["env_kwargs"]:
         problems.append(
-            f"{where}.evaluation.seeds: {outside[:5]} are not held-out test seeds "
-            f"({test_seeds.start}-{test_seeds.stop - 1}, SPEC §5)"
+            f"{where}.evaluation.env_kwargs.scenario: {evaluation['env_kwargs']['scenario']!r}: the scenario is "
+            f"{where}.scenario.id, an env kwarg may not replace it"
+        )
+    version = result["scenario"]["version"]
+    protocol = canonical_protocol(randomised, version)
+    name = f"{scenario_name(result['scenario'])}-v{version}"
+    canonical = f"the canonical protocol of {name} is {protocol.describe()}"
+    if tuple(evaluation["seeds"]) != protocol.seeds:
+        problems.append(
+            f"{where}.evaluation.seeds: {_seed_list(evaluation['seeds'])} are not the canonical protocol "
+            f"({canonical}); evaluate without --seeds/--episodes"
         )
     if evaluation["episodes_per_agent"] != len(evaluation["seeds"]):
         problems.append(
             f"{where}.evaluation.episodes_per_agent: {evaluation['episodes_per_agent']}, but "
             f"{where}.evaluation.seeds has {len(evaluation['seeds'])} seeds"
         )
+    if evaluation["deterministic"] is not protocol.deterministic:
+        problems.append(f"{where}.evaluation.deterministic: {evaluation['deterministic']}, but {canonical}")
+    label = evaluation.get("protocol", protocol.name)
+    if label != protocol.name:
+        problems.append(f"{where}.evaluation.protocol: {label!r}, but {canonical} (protocol {protocol.name!r})")
     return problems
 
 

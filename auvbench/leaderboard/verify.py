@@ -3,11 +3,9 @@
 The agents are loaded by the evaluator's safe loader (weights only, into an allow-listed policy; nothing is
 unpickled). Every value of the result (scenario layout, evaluation settings, agents' algorithms, the logs'
 convergence, every per-agent and per-episode number, every metric) is compared with what the re-evaluation
-gives:
-
-- deterministic evaluations (``evaluation.deterministic`` true) must reproduce exactly: integers equal,
-  floats within 2e-6 (the evaluator rounds its JSON to 6 decimals; this absorbs a last-digit flip);
-- stochastic evaluations within ``max(0.05, 0.05 * |claimed|)`` for every number, counts included.
+gives. Every evaluation is deterministic (the canonical protocol, which ``validate`` enforces), so there is
+one tolerance, :data:`EXACT`: integers equal, floats within 2e-6 (the evaluator rounds its JSON to 6
+decimals; this absorbs a last-digit flip of float rounding, nothing more).
 
 Booleans, strings, nulls, field names and list lengths must match in both cases. A submission is ``verified``
 only when nothing differs; the file never says so itself.
@@ -47,8 +45,7 @@ class Tolerance:
 
 
 EXACT = Tolerance(relative=0.0, absolute=2e-6)
-"""Deterministic evaluations: equal up to two units of the 6th decimal the evaluator's JSON keeps."""
-STOCHASTIC = Tolerance(relative=0.05, absolute=0.05)
+"""The one tolerance: equal up to two units of the 6th decimal the evaluator's JSON keeps."""
 
 
 @dataclass(frozen=True)
@@ -66,11 +63,6 @@ class Verification:
         if len(self.differences) > SHOWN_DIFFERENCES:
             shown.append(f"and {len(self.differences) - SHOWN_DIFFERENCES} more")
         return "not verified: " + "; ".join(shown)
-
-
-def tolerance_for(result: Mapping[str, Any]) -> Tolerance:
-    """:data:`EXACT` for a deterministic evaluation, :data:`STOCHASTIC` otherwise."""
-    return EXACT if result["evaluation"]["deterministic"] else STOCHASTIC
 
 
 def _is_number(value: Any) -> bool:
@@ -103,8 +95,8 @@ def compare(claimed: Any, recomputed: Any, tolerance: Tolerance, where: str) -> 
             lines += compare(a, b, tolerance, f"{where}[{index}]")
         return lines
     if _is_number(claimed) and _is_number(recomputed):
-        exact_int = isinstance(claimed, int) and isinstance(recomputed, int) and tolerance is EXACT
-        if claimed == recomputed if exact_int else tolerance.agree(claimed, recomputed):
+        both_int = isinstance(claimed, int) and isinstance(recomputed, int)
+        if claimed == recomputed if both_int else tolerance.agree(claimed, recomputed):
             return []
     elif claimed == recomputed and type(claimed) is type(recomputed):
         return []
@@ -118,7 +110,7 @@ def verify_submission(submission: ValidSubmission, root: Path, evaluator: Evalua
     scenario and evaluation settings, and returns a fresh result block.
     """
     claimed = submission.result
-    tolerance = tolerance_for(claimed)
+    tolerance = EXACT
     if submission.retired:
         reason = (
             f"scenario {submission.scenario_name} is now at version {submission.current_version}; "

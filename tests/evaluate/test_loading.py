@@ -66,8 +66,14 @@ def test_payload_is_live(tmp_path) -> None:
     assert target.exists()
 
 
-@pytest.mark.parametrize("form", ["raw pickle", "torch.save"])
-def test_malicious_policy_pth_is_refused(agent_zips, env, tmp_path, form) -> None:
+@pytest.mark.parametrize(
+    ("form", "message"),
+    [
+        ("raw pickle", r"member 'policy.pth': refused: not torch's zip format"),
+        ("torch.save", r"refused: 'policy.pth' is not a plain tensor state dict"),
+    ],
+)
+def test_malicious_policy_pth_is_refused(agent_zips, env, tmp_path, form, message) -> None:
     target = tmp_path / "pwned"
     if form == "raw pickle":
         content = payload(target)
@@ -76,7 +82,7 @@ def test_malicious_policy_pth_is_refused(agent_zips, env, tmp_path, form) -> Non
         torch.save({"actor.mu.weight": FileCreator(target)}, buffer)
         content = buffer.getvalue()
     evil = rewrite_zip(agent_zips["sac_64x64"], tmp_path / "evil.zip", members={"policy.pth": content})
-    with pytest.raises(AgentLoadError, match=r"refused: 'policy.pth' is not a plain tensor state dict"):
+    with pytest.raises(AgentLoadError, match=message):
         load_agent(evil, env.observation_space, env.action_space)
     assert not target.exists()
 
@@ -168,15 +174,21 @@ def test_not_an_agent_zip(agent_zips, env, tmp_path) -> None:
         load_agent(stripped, env.observation_space, env.action_space)
 
 
+def policy_class(module: str, name: str) -> dict[str, str]:
+    """The plain-text companions SB3 writes next to a pickled ``policy_class``."""
+    return {":type:": "<class 'abc.ABCMeta'>", "__module__": module, "__init__": f"<function {name}.__init__ at 0x7f>"}
+
+
 def test_infer_algo_names_sac_variants_by_replay_buffer() -> None:
     state = {"actor.mu.weight": torch.zeros(1, 2)}
-    base = {"ent_coef": "auto", "target_entropy": -1.0}
+    base = {"ent_coef": "auto", "target_entropy": -1.0, "policy_class": policy_class("stable_baselines3.sac.policies", "SACPolicy")}
     buffer = {":type:": "<class 'abc.ABCMeta'>", ":serialized:": "AAAA"}
     for name, algo in [("PrioritizedReplayBuffer", "sac-per"), ("EREReplayBuffer", "sac-ere"), ("ReplayBuffer", "sac")]:
         data = {**base, "replay_buffer_class": {**buffer, "__init__": f"<function {name}.__init__ at 0x7f>"}}
         assert infer_algo(data, state) == algo
     ppo = {"action_net.weight": torch.zeros(1, 2), "mlp_extractor.policy_net.0.weight": torch.zeros(2, 2)}
-    assert infer_algo({"clip_range": {}, "n_epochs": 10}, ppo) == "ppo"
+    ppo_class = policy_class("stable_baselines3.common.policies", "ActorCriticPolicy")
+    assert infer_algo({"clip_range": {}, "n_epochs": 10, "policy_class": ppo_class}, ppo) == "ppo"
     with pytest.raises(AgentLoadError, match="neither an SB3 SAC MlpPolicy"):
         infer_algo(base, {"q.weight": torch.zeros(1)})
 
