@@ -5,7 +5,11 @@
 - ``verify FILE...``: validate, then re-evaluate the agents and logs and compare with the claims.
 - ``build``: regenerate ``leaderboard/leaderboard.json``, the table in ``leaderboard/README.md`` and
   ``leaderboard/index.html`` from ``leaderboard/submissions/*.json`` (re-evaluating every entry).
-- ``check``: validate every submission and fail if any generated file differs from what ``build`` makes.
+- ``check``: validate and re-evaluate every submission; fail if any current entry does not verify (with its
+  reason) or any generated file differs from what ``build`` makes. This is what CI runs.
+
+Re-evaluation runs each submission in a child process with a memory and a time limit
+(:mod:`auvbench.leaderboard.sandbox`).
 
 Exit status 0 on success, 1 when a check fails (one line per problem on stderr), 2 on a usage error.
 """
@@ -17,10 +21,19 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from auvbench.leaderboard.build import BuildError, dump_json, plan, stale_outputs, write_atomic, write_outputs
+from auvbench.leaderboard.build import (
+    BuildError,
+    dump_json,
+    plan,
+    stale_outputs,
+    unverified,
+    write_atomic,
+    write_outputs,
+)
+from auvbench.leaderboard.sandbox import sandboxed_reevaluate
 from auvbench.leaderboard.submit import new_submission
 from auvbench.leaderboard.validate import InvalidSubmissionError, validate_submission
-from auvbench.leaderboard.verify import reevaluate, verify_submission
+from auvbench.leaderboard.verify import verify_submission
 
 
 def _fail(lines: Sequence[str]) -> int:
@@ -43,7 +56,7 @@ def _validate(files: Sequence[Path], root: Path, verify: bool) -> int:
                 f"{submission.result['metrics']['n_runs']} runs)"
             )
             continue
-        outcome = verify_submission(submission, root, reevaluate)
+        outcome = verify_submission(submission, root, sandboxed_reevaluate)
         if outcome.verified:
             print(f"verified: {submission.rel_path}: {outcome.summary()}")
         else:
@@ -53,17 +66,19 @@ def _validate(files: Sequence[Path], root: Path, verify: bool) -> int:
 
 def _build(root: Path, write: bool, verify: bool) -> int:
     try:
-        result = plan(root, evaluator=reevaluate if verify else None)
+        result = plan(root, evaluator=sandboxed_reevaluate if verify else None)
     except BuildError as error:
         return _fail(error.problems)
+    failed = unverified(result.leaderboard) if verify else []
+    count = len(result.leaderboard["entries"])
     if write:
         write_outputs(root, result.outputs)
-        print(f"built {len(result.leaderboard['entries'])} entries: " + ", ".join(result.outputs))
-        return 0
-    stale = stale_outputs(root, result.outputs)
-    if stale:
-        return _fail(stale)
-    print(f"leaderboard up to date: {len(result.leaderboard['entries'])} entries")
+        print(f"built {count} entries: " + ", ".join(result.outputs))
+        return _fail([f"{line} (listed unranked)" for line in failed]) if failed else 0
+    problems = failed + stale_outputs(root, result.outputs)
+    if problems:
+        return _fail(problems)
+    print(f"leaderboard up to date: {count} entries, every current entry verified")
     return 0
 
 
@@ -124,7 +139,10 @@ def parser() -> argparse.ArgumentParser:
         action="store_true",
         help="skip re-evaluation: every entry is marked not verified (for a quick local look)",
     )
-    commands.add_parser("check", help="fail if the generated leaderboard files are not what build produces")
+    commands.add_parser(
+        "check",
+        help="what CI runs: fail if an entry does not verify or the generated files are not what build produces",
+    )
     for sub in commands.choices.values():
         sub.add_argument(
             "--root",

@@ -16,8 +16,11 @@ metrics):
    closest obstacle's surface, takes its place, larger is better too. A task is one scenario, so all its
    entries are ranked by the same quantities;
 3. ``median_steps_to_convergence``, fewer is better, never-converged last.
-Entries equal on all three share a rank (1, 2, 2, 4). Entries of an older scenario version are
-``retired``: kept, listed apart, not ranked.
+Entries equal on all three share a rank (1, 2, 2, 4). Only verified entries are ranked: an entry whose
+re-evaluation disagrees (or that was built without verification) is listed with ``rank: null`` and its
+reason, and ``check`` (what CI runs) fails on it. Entries of an older scenario version are ``retired``:
+kept, listed apart, not ranked. The same agent file (sha256) may appear in one submission per scenario
+version only.
 """
 
 from __future__ import annotations
@@ -29,7 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auvbench.files import write_atomic
+from auvbench.files import write_atomic, write_atomic_many
 from auvbench.leaderboard.page import render_page
 from auvbench.leaderboard.schema import LEADERBOARD_SCHEMA_VERSION, load_schema, schema_problems
 from auvbench.leaderboard.table import render_tables
@@ -71,8 +74,29 @@ def submission_files(root: Path) -> list[Path]:
     return sorted((Path(root) / SUBMISSIONS_DIR).glob("*.json"))
 
 
+def duplicate_agents(submissions: list[ValidSubmission]) -> list[str]:
+    """One line per agent file (sha256) that a later submission (in file-name order) repeats on the same
+    scenario version: the same agents may appear in one submission only (a new version may reuse them)."""
+    first: dict[tuple[str, int, str], tuple[str, int]] = {}
+    problems = []
+    for submission in submissions:
+        version = submission.result["scenario"]["version"]
+        where = "$.result" if "result" in submission.data else f"{submission.data['result_file']['path']}: $"
+        for index, agent in enumerate(submission.result["agents"]):
+            key = (submission.scenario_name, version, agent["sha256"])
+            if key in first and first[key][0] != submission.rel_path:
+                earlier, earlier_index = first[key]
+                problems.append(
+                    f"{submission.rel_path}: {where}.agents[{index}].sha256: {agent['sha256']} is the agent of "
+                    f"{earlier} (agents[{earlier_index}]) on {submission.scenario_name}-v{version}; the same "
+                    "agents may appear in one submission only"
+                )
+            first.setdefault(key, (submission.rel_path, index))
+    return problems
+
+
 def validate_all(root: Path, registry: Registry | None = None) -> list[ValidSubmission]:
-    """Every submission, validated; :class:`BuildError` with every problem of every file otherwise."""
+    """Every submission, validated, no agent in two of them; :class:`BuildError` with every problem otherwise."""
     registry = registered_scenarios() if registry is None else registry
     valid, problems = [], []
     for path in submission_files(root):
@@ -80,6 +104,7 @@ def validate_all(root: Path, registry: Registry | None = None) -> list[ValidSubm
             valid.append(validate_submission(path, root, registry))
         except InvalidSubmissionError as error:
             problems += [f"{error.source}: {line}" for line in error.problems]
+    problems += duplicate_agents(valid)
     if problems:
         raise BuildError(problems)
     return valid
@@ -138,6 +163,7 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
         "links": data.get("links", []),
         "verified": verification is not None and verification.verified,
         "verification": NOT_VERIFIED if verification is None else verification.summary(),
+        "training_audit": submission.training_audit,
     }
 
 
@@ -182,12 +208,14 @@ def task_name(scenario_id: str, env_kwargs: Mapping[str, Any]) -> str:
 
 
 def rank_entries(entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
-    """Entries with ``rank`` set (competition ranking per task, retired entries unranked), in order."""
+    """Entries with ``rank`` set (competition ranking per task among the verified current entries; retired
+    and unverified entries unranked), in order."""
+    rankable = [entry for entry in entries if entry["verified"] and not entry["retired"]]
     ranked = []
     for entry in entries:
         entry = dict(entry)
-        if not entry["retired"]:
-            peers = [other for other in entries if other["task"] == entry["task"]]
+        if entry["verified"] and not entry["retired"]:
+            peers = [other for other in rankable if other["task"] == entry["task"]]
             entry["rank"] = 1 + sum(rank_key(other) < rank_key(entry) for other in peers)
         ranked.append(entry)
     return sorted(ranked, key=sort_key)
@@ -243,9 +271,18 @@ def render_outputs(root: Path, leaderboard: Mapping[str, Any]) -> dict[str, str]
 
 
 def write_outputs(root: Path, outputs: Mapping[str, str]) -> None:
-    """Write every generated file atomically."""
-    for rel, text in outputs.items():
-        write_atomic(Path(root) / rel, text)
+    """Write every generated file: all of them to temporary files first, then each moved into place, so a
+    build killed midway changes none and leaves no temporary file behind (:func:`write_atomic_many`)."""
+    write_atomic_many({Path(root) / rel: text for rel, text in outputs.items()})
+
+
+def unverified(leaderboard: Mapping[str, Any]) -> list[str]:
+    """One line per current (not retired) entry that is not verified, with the reason: ``check`` fails on them."""
+    return [
+        f"{entry['submission']['path']}: {entry['verification']}"
+        for entry in leaderboard["entries"]
+        if not entry["retired"] and not entry["verified"]
+    ]
 
 
 def stale_outputs(root: Path, outputs: Mapping[str, str]) -> list[str]:

@@ -70,6 +70,12 @@ def protocol_text(entry: Entry) -> str:
     return "budget: " + ", ".join(parts)
 
 
+def verified_text(entry: Entry) -> str:
+    """``yes`` or ``no``, and ``(training unaudited)`` when the Monitor logs lack the layout seeds."""
+    text = "yes" if entry["verified"] else "no"
+    return text + " (training unaudited)" if entry["training_audit"].startswith("unaudited") else text
+
+
 def _steps(entry: Entry) -> float | None:
     return entry["metrics"]["median_steps_to_convergence"]
 
@@ -148,9 +154,10 @@ COLUMNS: tuple[Column, ...] = (
     Column(
         "verified",
         "Verified",
-        lambda e: "yes" if e["verified"] else "no",
+        verified_text,
         lambda e: int(e["verified"]),
-        "CI re-evaluated the submitted agents and logs and got the claimed numbers",
+        "CI re-evaluated the submitted agents and logs and got the claimed numbers; 'training unaudited': the "
+        "Monitor logs do not record each training episode's layout seed",
     ),
     Column(
         "submitter",

@@ -10,6 +10,7 @@ carries them all, so a contributor sees every problem in one run.
 
 from __future__ import annotations
 
+import csv
 import datetime
 import json
 import re
@@ -23,13 +24,22 @@ from auvbench.evaluate.loading import sha256_file
 from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
 from auvbench.scenarios.protocol import canonical_protocol
 
-MAX_JSON_BYTES = 50_000_000
 MAX_FILE_BYTES = 10_000_000
 """Largest file a submission may reference (agents, logs, figures, result): the repository stays small."""
+MAX_JSON_BYTES = MAX_FILE_BYTES
+"""Largest submission file, embedded result included (the same 10 MB as any referenced file)."""
+MAX_JSON_DEPTH = 64
+"""Deepest nesting of arrays and objects in a submission or result (the evaluator's result nests 6 deep)."""
 MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
 """``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
 GYM_ID = re.compile(r"^(?:auvbench/)?(?P<name>[A-Za-z0-9_]+)-v(?P<version>[0-9]+)$")
 """A versioned scenario id: ``auvbench/SingleObstacle-v0`` or ``SingleObstacle-v0``."""
+# The ``training_audit`` of an entry: audited, not needed (fixed layout), or unaudited (check_training_logs).
+AUDITED = "layout seeds recorded: no training episode used a held-out test seed"
+NOT_APPLICABLE = "not needed: a fixed layout (the layout seed does not change the episode)"
+UNAUDITED = "unaudited: the Monitor logs do not record layout_seed (accepted on version 0 only)"
+LAYOUT_SEED_COLUMN = "layout_seed"
+"""The Monitor column (``info_keywords``) holding each training episode's layout seed."""
 
 
 class InvalidSubmissionError(ValueError):
@@ -56,6 +66,7 @@ class ValidSubmission:
     result: dict[str, Any]
     scenario_name: str
     current_version: int
+    training_audit: str = NOT_APPLICABLE
 
     @property
     def retired(self) -> bool:
@@ -84,7 +95,7 @@ def load_json(path: Path) -> Any:
     if size > MAX_JSON_BYTES:
         raise ValueError(f"file is {size} bytes, more than the {MAX_JSON_BYTES} allowed")
     try:
-        return json.loads(
+        document = json.loads(
             path.read_bytes().decode("utf-8"),
             parse_constant=_reject_constant,
             object_pairs_hook=_no_duplicate_keys,
@@ -93,6 +104,25 @@ def load_json(path: Path) -> Any:
         raise ValueError(f"not UTF-8 text ({error.reason} at byte {error.start})") from None
     except json.JSONDecodeError as error:
         raise ValueError(f"not valid JSON: {error.msg} at line {error.lineno} column {error.colno}") from None
+    except RecursionError:
+        raise ValueError(f"arrays and objects nested more than {MAX_JSON_DEPTH} deep") from None
+    depth = json_depth(document)
+    if depth > MAX_JSON_DEPTH:
+        raise ValueError(f"arrays and objects nested {depth} deep, more than the {MAX_JSON_DEPTH} allowed")
+    return document
+
+
+def json_depth(document: Any) -> int:
+    """How deeply arrays and objects nest in a parsed JSON document (iteratively: no recursion limit)."""
+    deepest, stack = 0, [(document, 1)]
+    while stack:
+        value, depth = stack.pop()
+        children = value.values() if isinstance(value, dict) else value if isinstance(value, list) else None
+        if children is None:
+            continue
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in children)
+    return deepest
 
 
 def resolve_inside(root: Path, rel: str) -> Path:
@@ -196,8 +226,8 @@ def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -
     canonical = f"the canonical protocol of {name} is {protocol.describe()}"
     if tuple(evaluation["seeds"]) != protocol.seeds:
         problems.append(
-            f"{where}.evaluation.seeds: {_seed_list(evaluation['seeds'])} are not the canonical protocol "
-            f"({canonical}); evaluate without --seeds/--episodes"
+            f"{where}.evaluation.seeds: {_seed_list(evaluation['seeds'])}, but {canonical}; "
+            "evaluate without --seeds or --episodes"
         )
     if evaluation["episodes_per_agent"] != len(evaluation["seeds"]):
         problems.append(
@@ -210,6 +240,60 @@ def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -
     if label != protocol.name:
         problems.append(f"{where}.evaluation.protocol: {label!r}, but {canonical} (protocol {protocol.name!r})")
     return problems
+
+
+def _layout_seeds(path: Path) -> list[str] | None:
+    """The ``layout_seed`` column of a Monitor CSV as text, or None if the log has no such column."""
+    with path.open(encoding="utf-8", newline="") as handle:
+        handle.readline()  # the '#{json}' comment line
+        reader = csv.DictReader(handle)
+        if LAYOUT_SEED_COLUMN not in (reader.fieldnames or ()):
+            return None
+        return [row.get(LAYOUT_SEED_COLUMN) or "" for row in reader]
+
+
+def check_training_logs(
+    root: Path, result: Mapping[str, Any], where: str, randomised: bool
+) -> tuple[list[str], str]:
+    """The training audit (SPEC §9): problems, and the entry's ``training_audit`` text.
+
+    On a random scenario every Monitor log must record each episode's ``layout_seed``, and none may be a
+    held-out test seed. Logs without the column are accepted, and the entry marked unaudited, only at
+    version 0 (whose reference runs predate the column); fixed layouts need no audit.
+    """
+    if not randomised:
+        return [], NOT_APPLICABLE
+    test_seeds = scenarios.TEST_SEEDS
+    problems, unaudited = [], []
+    for index, log in enumerate(result["logs"]):
+        name = f"{where}.logs[{index}].path"
+        try:
+            seeds = _layout_seeds(resolve_inside(root, log["path"]))
+        except (OSError, ValueError, csv.Error) as error:
+            problems.append(f"{name}: {log['path']!r} cannot be read as a Monitor CSV: {error}")
+            continue
+        if seeds is None:
+            unaudited.append(name)
+            continue
+        for row, text in enumerate(seeds, start=1):
+            try:
+                seed = int(text)
+            except ValueError:
+                problems.append(f"{name}: {log['path']!r} episode {row}: layout_seed {text!r} is not an integer")
+                break
+            if seed in test_seeds:
+                problems.append(
+                    f"{name}: {log['path']!r} episode {row}: trained on layout seed {seed}, a held-out test "
+                    f"seed ({test_seeds.start}-{test_seeds.stop - 1}); train on seeds 0-{test_seeds.start - 1}"
+                )
+                break
+    if unaudited and result["scenario"]["version"] > 0:
+        problems += [
+            f"{name}: the Monitor log has no '{LAYOUT_SEED_COLUMN}' column; record it with "
+            f"Monitor(env, path, info_keywords=('is_success', '{LAYOUT_SEED_COLUMN}'))"
+            for name in unaudited
+        ]
+    return problems, (UNAUDITED if unaudited else AUDITED)
 
 
 def _check_interval(block: Mapping[str, Any], where: str) -> list[str]:
@@ -238,9 +322,14 @@ def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where
     n_runs = metrics["n_runs"]
     problems = []
     try:
-        datetime.date.fromisoformat(data["date"])
+        date = datetime.date.fromisoformat(data["date"])
     except ValueError:
         problems.append(f"$.date: {data['date']!r} is not a calendar date (YYYY-MM-DD)")
+    else:
+        # a day of slack: the submitter's calendar may be ahead of UTC
+        latest = datetime.datetime.now(datetime.timezone.utc).date() + datetime.timedelta(days=1)
+        if date > latest:
+            problems.append(f"$.date: {data['date']!r} is in the future (latest accepted: {latest.isoformat()})")
     problems += _check_protocol(data, result, where)
     if metrics["success_count"] > n_runs:
         problems.append(f"{where}.metrics.success_count: {metrics['success_count']} is more than n_runs = {n_runs}")
@@ -316,8 +405,11 @@ def validate_submission(path: Path, root: Path, registry: Registry | None = None
             _check_file(root, entry, f"{where}.{field}[{index}]", problems)
     problems += _check_scenario(result["scenario"], f"{where}.scenario", registry)
     name = scenario_name(result["scenario"])
-    problems += _check_evaluation(result, where, name in registry and registry[name].randomised)
+    randomised = name in registry and registry[name].randomised
+    problems += _check_evaluation(result, where, randomised)
     problems += _check_consistency(data, result, where)
+    audit_problems, audit = check_training_logs(root, result, where, randomised) if not problems else ([], "")
+    problems += audit_problems
     if problems:
         raise InvalidSubmissionError(rel_path, problems)
     return ValidSubmission(
@@ -327,4 +419,5 @@ def validate_submission(path: Path, root: Path, registry: Registry | None = None
         result=result,
         scenario_name=name,
         current_version=registry[name].version,
+        training_audit=audit,
     )

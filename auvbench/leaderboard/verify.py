@@ -133,8 +133,11 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
     """Re-run the evaluator exactly as ``python -m auvbench.evaluate`` would for the result's runs.
 
     The agents are read with the evaluator's safe loader only (never ``trust``): weights into an
-    allow-listed policy, nothing unpickled. The scenario, reset seeds, env kwargs and claimed ``algo``
-    come from the result; the answer is rounded like the evaluator's JSON output.
+    allow-listed policy, nothing unpickled. The scenario, env kwargs and claimed ``algo`` come from the
+    result, the seeds from the scenario's canonical protocol (which ``validate`` requires the claim to
+    use), and actions are deterministic; the answer is rounded like the evaluator's JSON output. Results
+    written before the evaluator labelled its protocol lack ``evaluation.protocol``; the label is then
+    left out of the answer too (their seeds are compared all the same).
     """
     import gymnasium as gym
 
@@ -142,9 +145,11 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
     from auvbench.evaluate.agents import evaluate_agent
     from auvbench.evaluate.result import AgentInfo, dumps_result
     from auvbench.scenarios import get
+    from auvbench.scenarios.protocol import protocol_for
 
     root = Path(root)
     scenario = get(result["scenario"]["id"])
+    protocol = protocol_for(scenario)
     evaluation = result["evaluation"]
     env_kwargs = dict(evaluation["env_kwargs"])
     env = gym.make(scenario.gym_id, **env_kwargs)
@@ -159,11 +164,14 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
             evaluate_agent(
                 loaded.policy,
                 scenario,
-                seeds=evaluation["seeds"],
+                seeds=list(protocol.seeds),
                 env_kwargs=env_kwargs,
-                deterministic=evaluation["deterministic"],
+                deterministic=protocol.deterministic,
             )
         )
         infos.append(AgentInfo(agent["path"], loaded.sha256, loaded.algo))
     logs = [resolve_inside(root, log["path"]) for log in result["logs"]]
-    return json.loads(dumps_result(build_result(evaluations, infos, logs)))
+    recomputed = json.loads(dumps_result(build_result(evaluations, infos, logs)))
+    if "protocol" not in evaluation:
+        del recomputed["evaluation"]["protocol"]
+    return recomputed

@@ -49,10 +49,11 @@ class EvaluationProtocol:
         return len(self.seeds)
 
     def describe(self) -> str:
-        """One line for error messages: ``seeds 10000-10099 (100 episodes per agent), deterministic``."""
+        """For error messages: ``seeds 10000-10099, 100 episodes per agent, deterministic actions``."""
         first, last = self.seeds[0], self.seeds[-1]
         span = f"seed {first}" if first == last else f"seeds {first}-{last}"
-        return f"{span} ({self.episodes_per_agent} episodes per agent), deterministic actions"
+        count = self.episodes_per_agent
+        return f"{span}, {count} episode{'s' if count > 1 else ''} per agent, deterministic actions"
 
 
 def canonical_protocol(randomised: bool, version: int) -> EvaluationProtocol:

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
+from collections.abc import Mapping
 import struct
 import zlib
 from pathlib import Path
@@ -168,3 +170,8 @@ def make_ranking_case(make_submission) -> None:
             mean_min_distance=distance,
             median_steps_to_convergence=steps,
         )
+
+
+def reproduces(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
+    """An evaluator whose re-evaluation gives every claimed number: each entry verifies (and so is ranked)."""
+    return copy.deepcopy(dict(result))

@@ -7,7 +7,7 @@ import json
 import os
 
 import pytest
-from leaderboard_helpers import RANKING_CASE, REGISTRY, make_ranking_case
+from leaderboard_helpers import RANKING_CASE, REGISTRY, make_ranking_case, reproduces
 
 from auvbench.files import current_umask, write_atomic
 from auvbench.leaderboard.__main__ import main
@@ -27,7 +27,7 @@ from auvbench.leaderboard.validate import Registered
 
 def test_rank_by_success_then_distance_then_steps(repo, make_submission):
     make_ranking_case(make_submission)
-    entries = build_leaderboard(repo, REGISTRY)["entries"]
+    entries = build_leaderboard(repo, REGISTRY, reproduces)["entries"]
     assert [(e["method"]["name"], e["rank"]) for e in entries] == [
         ("Bravo", 1),
         ("Charlie", 2),
@@ -40,32 +40,32 @@ def test_rank_by_success_then_distance_then_steps(repo, make_submission):
     alpha = entries[3]
     assert alpha["metrics"]["min_distance"] == 4.0
     assert alpha["task"] == "auvbench/SingleObstacle-v0"
-    assert alpha["verified"] is False
-    assert alpha["verification"] == "not re-evaluated (built without verification)"
+    assert alpha["verified"] is True
+    assert alpha["verification"] == "re-evaluated: every metric agrees (tolerance relative 0, absolute 2e-06)"
     assert alpha["submission"]["path"] == "leaderboard/submissions/alpha.json"
 
 
 def test_build_is_deterministic_and_stably_formatted(repo, make_submission):
     make_ranking_case(make_submission)
-    first = plan(repo, REGISTRY).outputs
-    second = plan(repo, REGISTRY).outputs
+    first = plan(repo, REGISTRY, reproduces).outputs
+    second = plan(repo, REGISTRY, reproduces).outputs
     assert first == second
     text = first[LEADERBOARD_JSON]
     document = json.loads(text)
     assert text == json.dumps(document, sort_keys=True, indent=2, ensure_ascii=False) + "\n"
-    assert document["schema_version"] == 1
+    assert document["schema_version"] == 2
 
 
 def test_readme_table_is_regenerated_between_the_markers(repo, make_submission):
     make_ranking_case(make_submission)
-    readme = plan(repo, REGISTRY).outputs[README]
+    readme = plan(repo, REGISTRY, reproduces).outputs[README]
     assert readme.startswith("# Leaderboard\n\nIntro kept as is.\n\n")
     assert readme.endswith("\n\nFooter kept too.\n")
     assert "old table" not in readme
     assert "### `auvbench/SingleObstacle-v0`" in readme
     assert (
         "| 1 | Bravo | 3/3 | 2.50 | 3.00 | 9000 | 0.67 [0.00, 1.00] | -50.00 [-60.00, -40.00] | "
-        "paper (500 episodes) | no | Ada Lovelace | 2026-12-01 |"
+        "paper (500 episodes) | yes | Ada Lovelace | 2026-12-01 |"
     ) in readme
     assert "| 4 | Alpha | 2/3 | 4.00 (4.00, 5.00) | 3.00 | 3000 |" in readme
     assert "| 6 | Foxtrot | 2/3 | 4.00 | 3.00 | — |" in readme
@@ -75,63 +75,76 @@ def test_readme_without_markers_is_an_error(repo, make_submission):
     make_submission()
     (repo / README).write_text("# Leaderboard\n")
     with pytest.raises(BuildError, match=r"leaderboard/README\.md: needs the lines"):
-        plan(repo, REGISTRY)
+        plan(repo, REGISTRY, reproduces)
 
 
 def test_missing_readme_is_an_error(repo):
     (repo / README).unlink()
     with pytest.raises(BuildError, match=r"leaderboard/README\.md: missing"):
-        plan(repo, REGISTRY)
+        plan(repo, REGISTRY, reproduces)
 
 
 def test_no_submissions_gives_an_empty_leaderboard(repo):
-    result = plan(repo, REGISTRY)
+    result = plan(repo, REGISTRY, reproduces)
     assert result.leaderboard["entries"] == []
     assert "No submissions yet" in result.outputs[README]
 
 
 def test_check_finds_hand_edits(repo, make_submission):
     make_submission("Bravo")
-    outputs = plan(repo, REGISTRY).outputs
+    outputs = plan(repo, REGISTRY, reproduces).outputs
     write_outputs(repo, outputs)
-    assert stale_outputs(repo, plan(repo, REGISTRY).outputs) == []
+    assert stale_outputs(repo, plan(repo, REGISTRY, reproduces).outputs) == []
     path = repo / LEADERBOARD_JSON
     path.write_text(path.read_text().replace('"success_count": 2', '"success_count": 3'))
     (repo / PAGE).unlink()
-    assert stale_outputs(repo, plan(repo, REGISTRY).outputs) == [
+    assert stale_outputs(repo, plan(repo, REGISTRY, reproduces).outputs) == [
         "leaderboard/leaderboard.json: differs from what `python -m auvbench.leaderboard build` produces",
         "leaderboard/index.html: missing; run `python -m auvbench.leaderboard build`",
     ]
 
 
-@pytest.mark.slow  # the real re-evaluation imports torch
+@pytest.mark.slow  # the real re-evaluation imports torch (in its sandbox)
 def test_cli_build_then_check(repo, make_submission, capsys):
     make_submission("Bravo")
     assert main(["check", "--root", str(repo)]) == 1
     assert "leaderboard/leaderboard.json: missing" in capsys.readouterr().err
-    assert main(["build", "--root", str(repo)]) == 0
-    entry = json.loads((repo / LEADERBOARD_JSON).read_text())["entries"][0]
-    # The fixture's agents are not real zips: the real re-evaluation refuses them, so not verified.
-    assert entry["verified"] is False
-    assert entry["verification"] == (
+    # The fixture's agents are not real zips: the real re-evaluation refuses them. build still writes the
+    # leaderboard (the entry listed unranked, with its reason) but fails, and so does check (what CI runs).
+    reason = (
         "not verified: re-evaluation failed: leaderboard/submissions/bravo/seed0/agent.zip: refused: "
-        "not a readable zip file (File is not a zip file)"
+        "not a readable zip file (BadZipFile: File is not a zip file)"
     )
-    assert main(["check", "--root", str(repo)]) == 0
+    assert main(["build", "--root", str(repo)]) == 1
+    assert capsys.readouterr().err.splitlines() == [f"leaderboard/submissions/bravo.json: {reason} (listed unranked)"]
+    entry = json.loads((repo / LEADERBOARD_JSON).read_text())["entries"][0]
+    assert (entry["verified"], entry["rank"], entry["verification"]) == (False, None, reason)
+    assert main(["check", "--root", str(repo)]) == 1
+    assert capsys.readouterr().err.splitlines() == [f"leaderboard/submissions/bravo.json: {reason}"]
     readme = repo / README
-    readme.write_text(readme.read_text().replace("| 1 | Bravo |", "| 1 | Bravo (best) |"))
-    capsys.readouterr()
+    readme.write_text(readme.read_text().replace("| — | Bravo |", "| 1 | Bravo (best) |"))
     assert main(["check", "--root", str(repo)]) == 1
     assert capsys.readouterr().err.splitlines() == [
-        "leaderboard/README.md: differs from what `python -m auvbench.leaderboard build` produces"
+        f"leaderboard/submissions/bravo.json: {reason}",
+        "leaderboard/README.md: differs from what `python -m auvbench.leaderboard build` produces",
     ]
+
+
+def test_check_passes_when_every_entry_verifies(repo, make_submission, capsys, monkeypatch):
+    import auvbench.leaderboard.__main__ as cli
+
+    monkeypatch.setattr(cli, "sandboxed_reevaluate", reproduces)
+    make_submission("Bravo")
+    assert main(["build", "--root", str(repo)]) == 0
+    assert main(["check", "--root", str(repo)]) == 0
+    assert capsys.readouterr().out.splitlines()[-1] == "leaderboard up to date: 1 entries, every current entry verified"
 
 
 def test_an_invalid_submission_stops_the_build(repo, make_submission):
     make_submission("Good")
     make_submission("Bad", success_count=9)
     with pytest.raises(BuildError) as caught:
-        build_leaderboard(repo, REGISTRY)
+        build_leaderboard(repo, REGISTRY, reproduces)
     assert caught.value.problems == [
         "leaderboard/submissions/bad.json: $.result.metrics.success_count: 9 is more than n_runs = 3"
     ]
@@ -144,7 +157,7 @@ def test_a_version_bump_retires_old_entries(repo, make_submission):
     make_submission("Old")
     make_submission("New", edit=at_version_1, success_count=0)
     bumped = {**REGISTRY, "SingleObstacle": Registered(1, randomised=False)}
-    result = plan(repo, bumped)
+    result = plan(repo, bumped, reproduces)
     entries = result.leaderboard["entries"]
     assert [(e["method"]["name"], e["scenario"]["version"], e["retired"], e["rank"]) for e in entries] == [
         ("New", 1, False, 1),
@@ -171,6 +184,8 @@ def test_random_scenarios_rank_by_success_rate_then_clearance(repo, make_submiss
         def edit(data):
             result = data["result"]
             result["scenario"].update(id="auvbench/RandomStatic-v0", name="RandomStatic", randomised=True)
+            seeds = list(range(10_000, 10_100))  # the canonical protocol of RandomStatic-v0
+            result["evaluation"].update(seeds=seeds, episodes_per_agent=len(seeds))
             result["metrics"].update(mean_min_distance=None, mean_min_clearance=clearance, success_count=0)
             for agent, rate in zip(result["per_agent"], rates, strict=True):
                 agent["final_success"] = rate
@@ -180,14 +195,14 @@ def test_random_scenarios_rank_by_success_rate_then_clearance(repo, make_submiss
     make_submission("Close", edit=random_scenario([0.9, 0.8, 1.0], 2.0))  # none at 100%: success_count 0 for all
     make_submission("Wide", edit=random_scenario([0.5, 0.4, 0.6], 3.5))
     make_submission("Unknown", edit=random_scenario([0.5, 0.4, 0.6], None))
-    entries = build_leaderboard(repo, REGISTRY)["entries"]
+    entries = build_leaderboard(repo, REGISTRY, reproduces)["entries"]
     assert [(e["method"]["name"], e["rank"], e["metrics"]["mean_final_success"]) for e in entries] == [
         ("Close", 1, 0.9),
         ("Wide", 2, 0.5),
         ("Unknown", 3, 0.5),
     ]
     assert {e["scenario"]["randomised"] for e in entries} == {True}
-    readme = plan(repo, REGISTRY).outputs[README]
+    readme = plan(repo, REGISTRY, reproduces).outputs[README]
     assert "| 1 | Close | 90% of seeds | — | 2.00 | 2000 |" in readme
     assert "| 2 | Wide | 50% of seeds | — | 3.50 | 2000 |" in readme
 
@@ -195,7 +210,7 @@ def test_random_scenarios_rank_by_success_rate_then_clearance(repo, make_submiss
 def test_env_kwargs_make_a_separate_task(repo, make_submission):
     make_submission("Plain", success_count=1)
     make_submission("Oracle", edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(observation="oracle"))
-    entries = build_leaderboard(repo, REGISTRY)["entries"]
+    entries = build_leaderboard(repo, REGISTRY, reproduces)["entries"]
     assert [(e["method"]["name"], e["task"], e["rank"]) for e in entries] == [
         ("Plain", "auvbench/SingleObstacle-v0", 1),
         ("Oracle", "auvbench/SingleObstacle-v0 observation=oracle", 1),
@@ -207,7 +222,7 @@ def test_env_kwargs_make_a_separate_task(repo, make_submission):
 
 def test_submitted_text_cannot_inject_markup(repo, make_submission):
     make_submission("Mallory", edit=lambda d: d["submitter"].update(name="<script>alert(1)</script> | x"))
-    outputs = plan(repo, REGISTRY).outputs
+    outputs = plan(repo, REGISTRY, reproduces).outputs
     assert "| &lt;script&gt;alert(1)&lt;/script&gt; \\| x |" in outputs[README]
     assert "<script>alert" not in outputs[PAGE]
     assert "&lt;script&gt;alert(1)&lt;/script&gt; | x" in outputs[PAGE]

@@ -13,7 +13,7 @@ import shutil
 from pathlib import Path
 
 import pytest
-from leaderboard_helpers import RANKING_CASE, make_ranking_case
+from leaderboard_helpers import RANKING_CASE, make_ranking_case, reproduces
 
 from auvbench.leaderboard.build import PAGE, plan, write_outputs
 from auvbench.leaderboard.validate import Registered
@@ -66,7 +66,7 @@ def test_page_shows_sorts_and_filters_offline(repo, make_submission, browser, tm
     make_ranking_case(make_submission)
     make_submission("Oracle", edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(observation="oracle"))
     registry = {"SingleObstacle": Registered(0, randomised=False)}
-    write_outputs(repo, plan(repo, registry).outputs)
+    write_outputs(repo, plan(repo, registry, reproduces).outputs)
 
     browser.get((repo / PAGE).as_uri())
     names = [name for name, *_ in RANKING_CASE]

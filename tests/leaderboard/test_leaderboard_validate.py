@@ -192,14 +192,15 @@ def test_env_kwargs_may_not_change_the_registered_task(repo, make_submission):
     ]
 
 
-def test_random_scenarios_are_evaluated_on_held_out_seeds(repo, make_submission):
+def test_random_scenarios_are_evaluated_on_the_canonical_seeds(repo, make_submission):
     def random_scenario(data):
         data["result"]["scenario"].update(id="auvbench/RandomStatic-v0", name="RandomStatic", randomised=True)
         data["result"]["evaluation"].update(seeds=[10_000, 42, 7], episodes_per_agent=3)
 
     path, _ = make_submission(edit=random_scenario)
     assert problems_of(path, repo) == [
-        "$.result.evaluation.seeds: [42, 7] are not held-out test seeds (10000-10999, SPEC §5)"
+        "$.result.evaluation.seeds: 3 seeds [10000, 42, 7], but the canonical protocol of RandomStatic-v0 is "
+        "seeds 10000-10099, 100 episodes per agent, deterministic actions; evaluate without --seeds or --episodes"
     ]
     path, _ = make_submission(edit=lambda d: d["result"]["evaluation"].update(episodes_per_agent=2))
     assert problems_of(path, repo) == [

@@ -16,7 +16,7 @@ from leaderboard_helpers import README_TEXT, save
 from auvbench.leaderboard.__main__ import main
 from auvbench.leaderboard.build import LEADERBOARD_JSON, README
 from auvbench.leaderboard.validate import validate_submission
-from auvbench.leaderboard.verify import EXACT, STOCHASTIC, compare, reevaluate, verify_submission
+from auvbench.leaderboard.verify import EXACT, compare, reevaluate, verify_submission
 
 SCENARIO = "auvbench/SingleObstacle-v0"
 TIMESTEPS = 256
@@ -36,15 +36,14 @@ def test_compare_names_each_differing_value():
     assert compare(True, 1, EXACT, "x") == ["x: claimed True, re-evaluated 1"]
 
 
-def test_tolerances():
-    # Deterministic: the evaluator keeps 6 decimals, so 2e-6 absorbs one last-digit flip and no more.
+def test_one_exact_tolerance():
+    # The evaluator keeps 6 decimals, so 2e-6 absorbs one last-digit flip and no more.
     assert compare(0.123456, 0.123457, EXACT, "x") == []
     assert compare(0.12345, 0.12346, EXACT, "x") == ["x: claimed 0.12345, re-evaluated 0.12346"]
     assert compare(3, 3.0, EXACT, "x") == []
-    # Stochastic: max(0.05, 5% of the claim), counts included.
-    assert compare(100.0, 104.9, STOCHASTIC, "x") == []
-    assert compare(100.0, 105.5, STOCHASTIC, "x") == ["x: claimed 100.0, re-evaluated 105.5"]
-    assert compare(3, 2, STOCHASTIC, "x") == ["x: claimed 3, re-evaluated 2"]
+    # A clearance inflated by 4.5% no longer hides in a 5% "stochastic" tolerance.
+    assert compare(3.045, 3.0, EXACT, "x") == ["x: claimed 3.045, re-evaluated 3.0"]
+    assert compare(3, 2, EXACT, "x") == ["x: claimed 3, re-evaluated 2"]
 
 
 @pytest.fixture(scope="module")
