@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.algorithms import ALGORITHMS
-from baselines.train import PAPER_EPISODES, RunPaths, RunSpec, add_run_options, episodes_logged, is_complete
+from baselines.train import LOCKED, PAPER_EPISODES, RunPaths, RunSpec, add_run_options, episodes_logged, is_complete
 from baselines.train import run as run_one
 
 SCENARIO_GROUPS: dict[str, list[str]] = {
@@ -244,10 +244,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     start = time.perf_counter()
     outcomes = sweep(specs, args.backend, args.workers, args.address, progress=not args.no_progress)
     failed = [outcome for outcome in outcomes if outcome.failed]
-    print(
-        f"{len(outcomes) - len(failed)} of {len(outcomes)} runs done, {len(failed)} failed, "
-        f"{time.perf_counter() - start:.0f} s"
-    )
+    elsewhere = [outcome for outcome in outcomes if outcome.message == LOCKED]
+    done = len(outcomes) - len(failed) - len(elsewhere)
+    still = f"{len(elsewhere)} still training in another process (locked), " if elsewhere else ""
+    print(f"{done} of {len(outcomes)} runs done, {still}{len(failed)} failed, {time.perf_counter() - start:.0f} s")
     return 1 if failed else 0
 
 

@@ -5,7 +5,8 @@
 The run folder ``<out>/<scenario name>/<algo>/seed<seed>/`` receives
 
 - ``config.yml``: the resolved hyperparameters, budget, env kwargs and library versions;
-- ``monitor.csv``: SB3's Monitor log, with ``is_success`` for auvbench scenarios;
+- ``monitor.csv``: SB3's Monitor log, with ``is_success`` and each episode's ``layout_seed`` for auvbench
+  scenarios (the seed lets the leaderboard check that no training episode used a held-out test layout);
 - ``checkpoints/``: the latest checkpoint (model, replay buffer, episode count), see ``baselines.checkpoint``;
 - ``agent.zip``: the final agent without optimizer state, loadable with stock ``SAC``/``PPO``;
 - ``training.json``: episodes, timesteps and wall time of the training;
@@ -171,7 +172,7 @@ def make_env(spec: RunSpec, monitor: Path | None, append: bool = False) -> gym.E
     env = gym.make(spec.scenario, **spec.env_kwargs)
     if monitor is None:
         return env
-    keywords = ("is_success",) if is_auvbench(spec.scenario) else ()
+    keywords = ("is_success", "layout_seed") if is_auvbench(spec.scenario) else ()
     return Monitor(env, str(monitor), info_keywords=keywords, override_existing=not append)
 
 
@@ -282,6 +283,13 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
         model.learn(remaining, callback=protocol, reset_num_timesteps=checkpoint is None)
     elapsed = time.perf_counter() - start
     env.close()
+    if model.num_timesteps > timesteps:
+        # PPO collects whole rollouts (n_steps x n_envs) before it checks the budget, so it can overshoot
+        print(
+            f"{spec.run_dir}: trained {model.num_timesteps} timesteps for a budget of {timesteps}: "
+            f"{cls.__name__} stops only after a whole rollout",
+            file=sys.stderr,
+        )
     save_final_agent(model, paths.agent)
     summary = {
         "episodes": protocol.episodes_done,
@@ -320,6 +328,10 @@ def evaluate(spec: RunSpec) -> bool:
     return True
 
 
+LOCKED = "skipped (another process is training it)"
+"""What :func:`run` returns for a run whose lock another process holds: not done, still training there."""
+
+
 def run(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> str:
     """Bring a run to completion: skip, evaluate only, resume or train. Returns what it did."""
     if is_complete(spec):
@@ -328,7 +340,7 @@ def run(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> str:
         with run_lock(spec.run_dir):
             return _run_locked(spec, on_episode)
     except RunLockedError:
-        return "skipped (another process is training it)"
+        return LOCKED
 
 
 def _run_locked(spec: RunSpec, on_episode: Callable[[int], None] | None) -> str:
@@ -354,7 +366,12 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--episodes", type=int, help=f"episode budget per run (default {PAPER_EPISODES}, or none with --timesteps)"
     )
-    parser.add_argument("--timesteps", type=int, help="timestep budget per run (default episodes × max episode steps)")
+    parser.add_argument(
+        "--timesteps",
+        type=int,
+        help="timestep budget per run (default episodes × max episode steps); PPO finishes its last rollout of "
+        "n_steps, so it may train more (4096 for 3000 with n_steps=2048): training.json records the steps trained",
+    )
     parser.add_argument("--checkpoint-every", type=int, default=50, help="episodes between checkpoints")
     parser.add_argument(
         "--env-kwarg",

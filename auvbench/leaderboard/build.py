@@ -32,7 +32,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from auvbench.files import write_atomic, write_atomic_many
+from auvbench.files import write_atomic_many
 from auvbench.leaderboard.page import render_page
 from auvbench.leaderboard.schema import LEADERBOARD_SCHEMA_VERSION, load_schema, schema_problems
 from auvbench.leaderboard.table import render_tables

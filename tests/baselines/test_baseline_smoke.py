@@ -48,7 +48,7 @@ def test_each_method_trains_and_is_evaluated(trained, algo):
     paths = RunPaths(specs[algo].run_dir)
     training = json.loads(paths.training.read_text())
     assert training["timesteps"] >= 1200
-    assert paths.monitor.read_text().splitlines()[1] == "r,l,t,is_success"
+    assert paths.monitor.read_text().splitlines()[1] == "r,l,t,is_success,layout_seed"
     if evaluator_available():
         assert outcomes[algo] == "trained, result.json written"
         result = json.loads(paths.result.read_text())

@@ -181,7 +181,8 @@ def policy_class(module: str, name: str) -> dict[str, str]:
 
 def test_infer_algo_names_sac_variants_by_replay_buffer() -> None:
     state = {"actor.mu.weight": torch.zeros(1, 2)}
-    base = {"ent_coef": "auto", "target_entropy": -1.0, "policy_class": policy_class("stable_baselines3.sac.policies", "SACPolicy")}
+    sac_class = policy_class("stable_baselines3.sac.policies", "SACPolicy")
+    base = {"ent_coef": "auto", "target_entropy": -1.0, "policy_class": sac_class}
     buffer = {":type:": "<class 'abc.ABCMeta'>", ":serialized:": "AAAA"}
     for name, algo in [("PrioritizedReplayBuffer", "sac-per"), ("EREReplayBuffer", "sac-ere"), ("ReplayBuffer", "sac")]:
         data = {**base, "replay_buffer_class": {**buffer, "__init__": f"<function {name}.__init__ at 0x7f>"}}
