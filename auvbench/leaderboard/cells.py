@@ -7,6 +7,7 @@ strings; ``None`` sorts last whatever the direction.
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +27,15 @@ class Column:
     text: Callable[[Entry], str]
     sort: Callable[[Entry], SortKey]
     title: str
+
+
+def printable(text: str) -> str:
+    """``text`` without control and format characters (NUL, U+202E RIGHT-TO-LEFT OVERRIDE and the other bidi
+    controls, zero-width characters): submitted text cannot hide or reorder what the page shows. Line breaks
+    and tabs become spaces."""
+    return "".join(
+        " " if char in "\t\n\r" else char for char in text if char in "\t\n\r" or unicodedata.category(char)[0] != "C"
+    )
 
 
 def number(value: float | None, digits: int = 2) -> str:

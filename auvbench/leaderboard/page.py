@@ -4,21 +4,27 @@
 Rows are rendered here, so the page shows the table even without JavaScript; a small inline vanilla script
 adds sorting (click a header; again to reverse) and the scenario filter. The page loads nothing from the
 network (its Content-Security-Policy forbids it); each entry's figures are referenced by paths relative
-to ``leaderboard/``. Submitted text is untrusted and HTML-escaped; links are ``http(s)`` only (schema).
+to ``leaderboard/``. Submitted text is untrusted: control and format characters (NUL, bidi overrides) are
+dropped and the rest HTML-escaped; links are ``http(s)`` only (schema).
 """
 
 from __future__ import annotations
 
 import base64
 import hashlib
+import html
 import posixpath
 from collections.abc import Mapping
-from html import escape
 from typing import Any
 
-from auvbench.leaderboard.cells import COLUMNS, Column, SortKey
+from auvbench.leaderboard.cells import COLUMNS, Column, SortKey, printable
 
 PAGE_DIR = "leaderboard"
+
+
+def escape(text: str) -> str:
+    """HTML-escaped text (quotes too, for attributes) without control or format characters."""
+    return html.escape(printable(text))
 
 STYLE = """
 body { font-family: system-ui, sans-serif; margin: 1.5rem; color: #1b1f24; }

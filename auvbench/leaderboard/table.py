@@ -11,7 +11,7 @@ import html
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from auvbench.leaderboard.cells import COLUMNS, Column
+from auvbench.leaderboard.cells import COLUMNS, Column, printable
 
 SCENARIO_COLUMNS = tuple(column for column in COLUMNS if column.key != "scenario")
 RETIRED_COLUMNS = tuple(column for column in COLUMNS if column.key != "rank")
@@ -19,8 +19,8 @@ EMPTY = "No submissions yet: see [CONTRIBUTING.md](../CONTRIBUTING.md) to add th
 
 
 def escape_cell(text: str) -> str:
-    """Markdown-table-safe, HTML-escaped text on one line."""
-    return html.escape(" ".join(text.split()), quote=False).replace("|", "\\|")
+    """Markdown-table-safe, HTML-escaped text on one line, without control or format characters."""
+    return html.escape(" ".join(printable(text).split()), quote=False).replace("|", "\\|")
 
 
 def markdown_table(entries: Sequence[Mapping[str, Any]], columns: Sequence[Column]) -> str:
