@@ -21,13 +21,13 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from auvbench.files import write_atomic
 from auvbench.leaderboard.build import (
     BuildError,
     dump_json,
     plan,
     stale_outputs,
     unverified,
-    write_atomic,
     write_outputs,
 )
 from auvbench.leaderboard.sandbox import sandboxed_reevaluate

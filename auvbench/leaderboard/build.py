@@ -185,13 +185,14 @@ def rank_key(entry: Mapping[str, Any]) -> tuple[float, float, float]:
 
 
 def sort_key(entry: Mapping[str, Any]) -> tuple[Any, ...]:
-    """The leaderboard's order: scenario, newest version first, task, rank, method, submission file."""
+    """The leaderboard's order: scenario, newest version first, task, rank (unranked last), method, submission
+    file."""
     scenario = entry["scenario"]
     return (
         scenario["name"],
         -scenario["version"],
         entry["task"],
-        entry["rank"] or 0,
+        math.inf if entry["rank"] is None else entry["rank"],
         entry["method"]["name"],
         entry["submission"]["path"],
     )
