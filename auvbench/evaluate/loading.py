@@ -261,8 +261,8 @@ def read_agent_zip(path: str | Path) -> tuple[dict[str, Any], dict[str, Any]]:
         data = json.loads(raw_data)
     except RecursionError:
         raise AgentLoadError(f"{path}: refused: member 'data' is JSON nested too deeply") from None
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise AgentLoadError(f"{path}: refused: member 'data' is not JSON ({error})") from None
+    except ValueError as error:  # UnicodeDecodeError, JSONDecodeError, an integer of too many digits
+        raise AgentLoadError(f"{path}: refused: member 'data' is not JSON ({_one_line(error)})") from None
     if not isinstance(data, dict):
         raise AgentLoadError(f"{path}: refused: member 'data' must be a JSON object")
     _check_torch_archive(raw_policy, path)

@@ -80,7 +80,8 @@ def test_malicious_zip_fails_with_one_line_and_runs_nothing(agent_zips, tmp_path
     assert main([str(evil), "--scenario", SCENARIO]) == 1
     captured = capsys.readouterr()
     lines = captured.err.strip().splitlines()
-    assert len(lines) == 1 and "refused: 'policy.pth' is not a plain tensor state dict" in lines[0]
+    # a bare pickle is not even torch's zip format: refused before torch.load sees it
+    assert len(lines) == 1 and "member 'policy.pth': refused: not torch's zip format" in lines[0]
     assert not target.exists()
     assert captured.out == ""
 
@@ -179,9 +180,8 @@ def test_the_leaderboards_re_evaluation_reproduces_the_evaluator_exactly(agent_z
 
     agent = agent_zips["sac_64x64"]
     monkeypatch.chdir(agent.parent)
-    episodes = 12 if "Random" in scenario else None
-    claimed = json.loads(dumps_result(evaluate_agent_files([agent.name], scenario, n_episodes=episodes,
-                                                           progress=False, log_paths=())))  # fmt: skip
+    # the canonical protocol (100 test seeds on a random v0 scenario), the only one reevaluate runs
+    claimed = json.loads(dumps_result(evaluate_agent_files([agent.name], scenario, progress=False, log_paths=())))
     recomputed = reevaluate(claimed, agent.parent)
     for block in ("metrics", "per_agent"):
         assert compare(claimed[block], recomputed[block], EXACT, block) == []

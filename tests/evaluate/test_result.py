@@ -54,7 +54,13 @@ def test_result_metrics(multi_evaluations, tmp_path) -> None:
         "version": 0,
         "randomised": False,
     }
-    assert result["evaluation"] == {"seeds": [10_000], "episodes_per_agent": 1, "deterministic": True, "env_kwargs": {}}
+    assert result["evaluation"] == {
+        "seeds": [10_000],
+        "episodes_per_agent": 1,
+        "deterministic": True,
+        "env_kwargs": {},
+        "protocol": "test-seed-10000",
+    }
     trajectory = result["per_agent"][0]["episodes"][0]["trajectory"]
     assert trajectory["positions"][0] == [0.0, 0.0]
     assert len(trajectory["obstacle_distances"]) == result["per_agent"][0]["episodes"][0]["episode_length"] + 1
