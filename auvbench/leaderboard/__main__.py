@@ -24,6 +24,7 @@ from pathlib import Path
 from auvbench.files import write_atomic
 from auvbench.leaderboard.build import (
     BuildError,
+    agents_in_other_submissions,
     dump_json,
     plan,
     stale_outputs,
@@ -43,12 +44,16 @@ def _fail(lines: Sequence[str]) -> int:
 
 
 def _validate(files: Sequence[Path], root: Path, verify: bool) -> int:
-    problems = []
+    problems, submissions = [], []
     for path in files:
         try:
-            submission = validate_submission(path, root)
+            submissions.append(validate_submission(path, root))
         except InvalidSubmissionError as error:
             problems += [f"{error.source}: {line}" for line in error.problems]
+    shared = agents_in_other_submissions(submissions, root)
+    problems += shared
+    for submission in submissions:
+        if any(line.startswith(f"{submission.rel_path}: ") for line in shared):
             continue
         if not verify:
             print(

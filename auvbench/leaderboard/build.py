@@ -95,6 +95,25 @@ def duplicate_agents(submissions: list[ValidSubmission]) -> list[str]:
     return problems
 
 
+def agents_in_other_submissions(
+    submissions: list[ValidSubmission], root: Path, registry: Registry | None = None
+) -> list[str]:
+    """For ``validate``/``verify`` of some files: one line per agent of theirs that another submission under
+    ``root`` (or another of them) holds on the same scenario version. Other files that do not validate are
+    skipped here; ``check`` reports them."""
+    given = {submission.rel_path for submission in submissions}
+    others = []
+    for path in submission_files(root):
+        try:
+            other = validate_submission(path, root, registry)
+        except InvalidSubmissionError:
+            continue
+        if other.rel_path not in given:
+            others.append(other)
+    # the given files last, so that the lines name them rather than the submissions already in place
+    return [line for line in duplicate_agents([*others, *submissions]) if line.split(": ")[0] in given]
+
+
 def validate_all(root: Path, registry: Registry | None = None) -> list[ValidSubmission]:
     """Every submission, validated, no agent in two of them; :class:`BuildError` with every problem otherwise."""
     registry = registered_scenarios() if registry is None else registry

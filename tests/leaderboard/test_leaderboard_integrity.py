@@ -156,6 +156,19 @@ def test_the_same_agents_in_two_submissions_are_refused(repo, make_submission):
     assert len(caught.value.problems) == 3
 
 
+def test_validate_refuses_a_new_file_repeating_a_submitted_agent(repo, make_submission, capsys):
+    _, first = make_submission("Zulu")
+    agents = copy.deepcopy(first["result"]["agents"])
+    path, _ = make_submission("Alpha", edit=lambda d: d["result"].update(agents=agents))
+    assert main(["validate", str(path), "--root", str(repo)]) == 1
+    sha = first["result"]["agents"][0]["sha256"]
+    assert capsys.readouterr().err.splitlines()[0] == (
+        f"leaderboard/submissions/alpha.json: $.result.agents[0].sha256: {sha} is the agent of "
+        "leaderboard/submissions/zulu.json (agents[0]) on SingleObstacle-v0; the same agents may appear in one "
+        "submission only"
+    )
+
+
 # 7. A 100,000-deep nested JSON ----------------------------------------------------------------------------
 
 
