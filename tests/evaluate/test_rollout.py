@@ -8,11 +8,16 @@ import pytest
 from auvbench.evaluate import evaluate_policy
 from auvbench.evaluate.rollout import DEFAULT_RANDOM_EPISODES, resolve_seeds
 from auvbench.scenarios import TEST_SEEDS, get
+from auvbench.scenarios.protocol import protocol_for
 
 
 def test_resolve_seeds_defaults() -> None:
     assert resolve_seeds(get("SingleObstacle"), None, None) == [10_000]
-    assert resolve_seeds(get("RandomStatic"), None, None) == list(range(10_000, 10_000 + DEFAULT_RANDOM_EPISODES))
+    v0 = get("RandomStatic-v0")
+    assert resolve_seeds(v0, None, None) == list(range(10_000, 10_000 + DEFAULT_RANDOM_EPISODES))
+    # the default is the scenario's canonical protocol, whatever its version (all 1000 test seeds from v1 on)
+    newest = get("RandomStatic")
+    assert resolve_seeds(newest, None, None) == list(protocol_for(newest).seeds)
     assert resolve_seeds(get("RandomStatic"), None, 3) == [10_000, 10_001, 10_002]
     assert resolve_seeds(get("RandomStatic"), [5, 7], None) == [5, 7]
 

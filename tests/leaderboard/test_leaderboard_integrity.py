@@ -26,6 +26,7 @@ from auvbench.leaderboard.validate import (
     Registered,
     validate_submission,
 )
+from auvbench.scenarios import get
 from auvbench.scenarios.protocol import NOT_CANONICAL, canonical_protocol, protocol_for
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -54,7 +55,8 @@ def random_static(seeds: list[int], version: int = 0):
 def test_the_protocol_is_derived_from_the_scenario():
     assert protocol_for("auvbench/SingleObstacle-v0").seeds == (10_000,)
     assert protocol_for("RandomStatic-v0").seeds == tuple(range(10_000, 10_100))
-    assert protocol_for("auvbench/RandomStatic").name == "test-seeds-10000-10099"
+    assert protocol_for("auvbench/RandomStatic-v0").name == "test-seeds-10000-10099"
+    assert protocol_for("RandomStatic") == canonical_protocol(True, get("RandomStatic").version)  # the newest
     later = canonical_protocol(randomised=True, version=1)  # RandomStatic-v1 and any later random scenario
     assert (later.seeds[0], later.seeds[-1], later.episodes_per_agent) == (10_000, 10_999, 1000)
     assert later.deterministic
