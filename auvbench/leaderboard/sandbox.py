@@ -14,6 +14,7 @@ stdout, plus its peak resident memory (``peak_rss_bytes``), so limits can be mea
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
 import os
@@ -58,8 +59,10 @@ class Outcome:
 
 
 def _set_limits(limits: Limits) -> None:
-    """In the child, before it executes Python: cap its address space and CPU time."""
-    resource.setrlimit(resource.RLIMIT_AS, (limits.memory_bytes, limits.memory_bytes))
+    """In the child, before it executes Python: cap its address space and CPU time. A system that cannot cap
+    the address space (macOS refuses ``RLIMIT_AS``) keeps the time limit only; CI runs on Linux, which can."""
+    with contextlib.suppress(ValueError, OSError):
+        resource.setrlimit(resource.RLIMIT_AS, (limits.memory_bytes, limits.memory_bytes))
     cpu = int(limits.seconds) + 5
     resource.setrlimit(resource.RLIMIT_CPU, (cpu, cpu + 5))
 
