@@ -1,8 +1,9 @@
 """``validate``: a submission is well formed, its files are the ones it names, its numbers agree (SPEC §9).
 
 A submission is untrusted input. It is parsed with :mod:`json` only (no NaN or Infinity, no duplicate keys,
-bounded size), checked with the JSON Schema of :mod:`auvbench.leaderboard.schema`, and nothing in it is ever
-executed or unpickled. Every path it names must be relative to the repository root and stay inside it.
+bounded size and nesting depth), checked with the JSON Schema of :mod:`auvbench.leaderboard.schema`, and
+nothing in it is ever executed or unpickled. Every path it names must be relative to the repository root
+and stay inside it.
 
 Each problem is one line ``<json path>: <what is wrong, with the value>``; :class:`InvalidSubmissionError`
 carries them all, so a contributor sees every problem in one run.
@@ -57,7 +58,8 @@ class ValidSubmission:
 
     ``rel_path`` is the submission file relative to the root (POSIX), ``data`` the parsed file,
     ``result`` the evaluator's result block (embedded or loaded from ``result_file``),
-    ``scenario_name`` the registry name and ``current_version`` the version registered now.
+    ``scenario_name`` the registry name, ``current_version`` the version registered now and
+    ``training_audit`` what the Monitor logs show about the training layouts (:func:`check_training_logs`).
     """
 
     rel_path: str

@@ -7,7 +7,7 @@ gives. Every evaluation is deterministic (the canonical protocol, which ``valida
 one tolerance, :data:`EXACT`: integers equal, floats within 2e-6 (the evaluator rounds its JSON to 6
 decimals; this absorbs a last-digit flip of float rounding, nothing more).
 
-Booleans, strings, nulls, field names and list lengths must match in both cases. A submission is ``verified``
+Booleans, strings, nulls, field names and list lengths must match exactly. A submission is ``verified``
 only when nothing differs; the file never says so itself.
 """
 
