@@ -7,6 +7,7 @@ strings; ``None`` sorts last whatever the direction.
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +27,15 @@ class Column:
     text: Callable[[Entry], str]
     sort: Callable[[Entry], SortKey]
     title: str
+
+
+def printable(text: str) -> str:
+    """``text`` without control and format characters (NUL, U+202E RIGHT-TO-LEFT OVERRIDE and the other bidi
+    controls, zero-width characters): submitted text cannot hide or reorder what the page shows. Line breaks
+    and tabs become spaces."""
+    return "".join(
+        " " if char in "\t\n\r" else char for char in text if char in "\t\n\r" or unicodedata.category(char)[0] != "C"
+    )
 
 
 def number(value: float | None, digits: int = 2) -> str:
@@ -68,6 +78,12 @@ def protocol_text(entry: Entry) -> str:
     if protocol["timesteps"] is not None:
         parts.append(f"{protocol['timesteps']} steps")
     return "budget: " + ", ".join(parts)
+
+
+def verified_text(entry: Entry) -> str:
+    """``yes`` or ``no``, and ``(training unaudited)`` when the Monitor logs lack the layout seeds."""
+    text = "yes" if entry["verified"] else "no"
+    return text + " (training unaudited)" if entry["training_audit"].startswith("unaudited") else text
 
 
 def _steps(entry: Entry) -> float | None:
@@ -148,9 +164,10 @@ COLUMNS: tuple[Column, ...] = (
     Column(
         "verified",
         "Verified",
-        lambda e: "yes" if e["verified"] else "no",
+        verified_text,
         lambda e: int(e["verified"]),
-        "CI re-evaluated the submitted agents and logs and got the claimed numbers",
+        "CI re-evaluated the submitted agents and logs and got the claimed numbers; 'training unaudited': the "
+        "Monitor logs do not record each training episode's layout seed",
     ),
     Column(
         "submitter",
