@@ -1,4 +1,4 @@
-"""The Markdown tables of ``leaderboard/README.md``: one per scenario at its current version, then the
+"""The Markdown tables of ``leaderboard/README.md``: one per registered scenario version, then the
 retired entries (SPEC §9). Cells come from :mod:`auvbench.leaderboard.cells`.
 
 Submitted text is untrusted: every cell is HTML-escaped and ``|`` and newlines are neutralised, so an entry

@@ -69,11 +69,13 @@ class ValidSubmission:
     scenario_name: str
     current_version: int
     training_audit: str = NOT_APPLICABLE
+    registered_versions: tuple[int, ...] = ()
 
     @property
     def retired(self) -> bool:
-        """The scenario was bumped past the version this entry was evaluated on."""
-        return self.result["scenario"]["version"] < self.current_version
+        """The version this entry was evaluated on is no longer registered (a registered older version, such as
+        the frozen v0 random scenarios beside v1, stays live: its entries are verified and ranked)."""
+        return self.result["scenario"]["version"] not in (self.registered_versions or (self.current_version,))
 
 
 def _reject_constant(name: str) -> Any:
@@ -143,10 +145,16 @@ def resolve_inside(root: Path, rel: str) -> Path:
 
 @dataclass(frozen=True)
 class Registered:
-    """What validation needs of a registered scenario: its current ``version``, whether it is ``randomised``."""
+    """What validation needs of a registered scenario: its newest ``version``, whether it is ``randomised``, and
+    every version still registered (``versions``; empty means the newest only)."""
 
     version: int
     randomised: bool
+    versions: tuple[int, ...] = ()
+
+    @property
+    def live_versions(self) -> tuple[int, ...]:
+        return self.versions or (self.version,)
 
 
 Registry = Mapping[str, Registered]
@@ -154,8 +162,14 @@ Registry = Mapping[str, Registered]
 
 def registered_scenarios() -> dict[str, Registered]:
     """Scenario name -> :class:`Registered`, from :mod:`auvbench.scenarios`."""
-    registered = [scenarios.get(name) for name in scenarios.names()]
-    return {scenario.name: Registered(scenario.version, scenario.randomised) for scenario in registered}
+    registered = sorted((scenarios.get(name) for name in scenarios.names()), key=lambda s: s.version)
+    versions: dict[str, list[int]] = {}
+    for scenario in registered:
+        versions.setdefault(scenario.name, []).append(scenario.version)
+    return {  # the newest version of each name comes last in the sorted list
+        scenario.name: Registered(scenario.version, scenario.randomised, tuple(versions[scenario.name]))
+        for scenario in registered
+    }
 
 
 def scenario_name(scenario: Mapping[str, Any]) -> str:
@@ -422,4 +436,5 @@ def validate_submission(path: Path, root: Path, registry: Registry | None = None
         scenario_name=name,
         current_version=registry[name].version,
         training_audit=audit,
+        registered_versions=registry[name].live_versions,
     )

@@ -38,8 +38,9 @@ def test_valid_submission_passes(repo, make_submission):
 
 def test_registry_comes_from_the_scenarios_package():
     versions = registered_scenarios()
-    assert versions["SingleObstacle"] == Registered(0, randomised=False)
-    assert versions["RandomStatic"] == Registered(1, randomised=True)  # the newest version
+    assert versions["SingleObstacle"] == Registered(0, randomised=False, versions=(0,))
+    assert versions["RandomStatic"] == Registered(1, randomised=True, versions=(0, 1))  # v0 stays registered
+    assert versions["RandomStatic"].live_versions == (0, 1)
     assert {"SingleObstacle", "MultiObstacle", "DynamicObstacle", "RandomStatic", "RandomDynamic"} <= set(versions)
 
 
@@ -292,3 +293,17 @@ def test_cli_validate_exit_status_and_lines(repo, make_submission, capsys):
     assert capsys.readouterr().err.splitlines() == [
         "leaderboard/submissions/bad.json: $.result.metrics.success_count: 7 is more than n_runs = 3"
     ]
+
+
+def test_entries_of_a_registered_older_version_stay_live():
+    """The frozen v0 random scenarios stay registered beside v1: their entries are verified and ranked, not
+    retired; an entry of a version no longer registered is retired."""
+    from auvbench.leaderboard.validate import ValidSubmission
+
+    def submission(version, versions):
+        result = {"scenario": {"version": version}}
+        return ValidSubmission("s.json", "0" * 64, {}, result, "RandomStatic", 1, registered_versions=versions)
+
+    assert not submission(0, (0, 1)).retired
+    assert not submission(1, (0, 1)).retired
+    assert submission(0, (1,)).retired
