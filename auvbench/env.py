@@ -117,7 +117,9 @@ class AUVEnv(gym.Env):
         self.render_mode = render_mode
         self.model: VehicleModel = accelerate(get_model(dynamics))
         self._delta_max = self.model.delta_max
-        self.reward_config = RewardConfig.from_any({**(reward_coefficients or {}), "mode": reward})
+        self.reward_config = RewardConfig.from_any(
+            {**dict(self.scenario.reward_defaults), **(reward_coefficients or {}), "mode": reward}
+        )
         self._reward_constants = reward_constants(self.reward_config)
         self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
         self.layout = self.layout_for_seed(0)

@@ -28,6 +28,7 @@ class Scenario:
     random: RandomLayoutConfig | BarrierLayoutConfig | None = None
     observation_slots: int = 1  # the et observation's default obstacle_slots (the paper's is 1)
     track: str = "paper"  # the leaderboard track: "paper" (reproduction), "v0-random" (frozen) or "main"
+    reward_defaults: tuple[tuple[str, float], ...] = ()  # RewardConfig fields this scenario sets by default
 
     def __post_init__(self) -> None:
         if (self.fixed is None) == (self.random is None):
@@ -79,6 +80,10 @@ _BARRIER_STATIC = BarrierLayoutConfig()
 _BARRIER_HARD = {**_HARD, "gap_centre": (-16.0, 16.0), "gap_shift": 20.0, "mover_speed": (0.2, 0.4), "mover_miss": 20.0}
 _BARRIER_DYNAMIC = BarrierLayoutConfig(n_movers=1)
 _V1_SLOTS = 4  # a wall's gap shows as the space between the nearest detected obstacles
+# A v1 route takes about 270 steps, over which Eq. 11's per-step target term sums to about -60: with the paper's
+# -20, crashing at the first wall (about -40) paid as well as reaching the target (about -45), and the pilot's
+# agents learned to crash. -100 makes ending early the worse choice (reward_coefficients overrides it).
+_V1_REWARD = (("collision_penalty", -100.0), ("out_of_bounds_penalty", -100.0))
 
 _SCENARIOS = (
     Scenario("SingleObstacle", 0, "Paper Table 1: one static obstacle at (45, 0).", fixed=SINGLE_OBSTACLE),
@@ -122,6 +127,7 @@ _SCENARIOS = (
         random=_BARRIER_STATIC,
         observation_slots=_V1_SLOTS,
         track="main",
+        reward_defaults=_V1_REWARD,
     ),
     Scenario(
         "RandomDynamic",
@@ -131,6 +137,7 @@ _SCENARIOS = (
         random=_BARRIER_DYNAMIC,
         observation_slots=_V1_SLOTS,
         track="main",
+        reward_defaults=_V1_REWARD,
     ),
     Scenario(
         "RandomStaticHard",
@@ -139,6 +146,7 @@ _SCENARIOS = (
         random=BarrierLayoutConfig(**_BARRIER_HARD),
         observation_slots=_V1_SLOTS,
         track="main",
+        reward_defaults=_V1_REWARD,
     ),
     Scenario(
         "RandomDynamicHard",
@@ -147,6 +155,7 @@ _SCENARIOS = (
         random=BarrierLayoutConfig(n_movers=1, **_BARRIER_HARD),
         observation_slots=_V1_SLOTS,
         track="main",
+        reward_defaults=_V1_REWARD,
     ),
 )
 
