@@ -37,6 +37,7 @@ from auvbench.files import write_atomic_many
 from auvbench.leaderboard.page import render_page
 from auvbench.leaderboard.schema import LEADERBOARD_SCHEMA_VERSION, load_schema, schema_problems
 from auvbench.leaderboard.table import render_tables
+from auvbench.leaderboard.tracks import scenario_tracks, track_of
 from auvbench.leaderboard.validate import (
     InvalidSubmissionError,
     Registry,
@@ -143,6 +144,13 @@ def mean_final_success(per_agent: list[Mapping[str, Any]]) -> float:
     return round(sum(float(agent["final_success"]) for agent in per_agent) / len(per_agent), 6)
 
 
+def detection_rate(per_agent: list[Mapping[str, Any]]) -> float:
+    """Share of every agent's test episodes in which at least one obstacle entered a detection circle
+    (a per-episode ``trigger_rate`` above 0): whether the entry's successes needed sensing at all."""
+    episodes = [episode for agent in per_agent for episode in agent["episodes"]]
+    return round(sum(episode["trigger_rate"] > 0 for episode in episodes) / len(episodes), 6)
+
+
 def make_entry(submission: ValidSubmission, verification: Verification | None) -> dict[str, Any]:
     """The leaderboard entry of a validated submission (fields in leaderboard.schema.json)."""
     data, result = submission.data, submission.result
@@ -156,6 +164,9 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
             "name": submission.scenario_name,
             "version": version,
             "randomised": bool(result["scenario"]["randomised"]),
+            "track": "retired"
+            if submission.retired
+            else track_of(gym_id(submission.scenario_name, version), bool(result["scenario"]["randomised"])),
         },
         "task": task_name(gym_id(submission.scenario_name, version), result["evaluation"]["env_kwargs"]),
         "retired": submission.retired,
@@ -168,6 +179,7 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
             "n_runs": metrics["n_runs"],
             "success_count": metrics["success_count"],
             "mean_final_success": mean_final_success(result["per_agent"]),
+            "detection_rate": detection_rate(result["per_agent"]),
             "mean_min_distance": metrics["mean_min_distance"],
             "min_distance": min_distance(metrics["mean_min_distance"]),
             "mean_min_clearance": metrics["mean_min_clearance"],
@@ -257,6 +269,7 @@ def build_leaderboard(
     leaderboard = {
         "schema_version": LEADERBOARD_SCHEMA_VERSION,
         "ranking": RANKING,
+        "scenarios": scenario_tracks(root),
         "entries": rank_entries(entries),
     }
     problems = schema_problems(leaderboard, load_schema("leaderboard"))
@@ -286,7 +299,7 @@ def render_outputs(root: Path, leaderboard: Mapping[str, Any]) -> dict[str, str]
         raise BuildError([f"{README}: missing; it holds the text around the generated table"]) from None
     return {
         LEADERBOARD_JSON: dump_json(leaderboard),
-        README: replace_table(readme, render_tables(leaderboard["entries"])),
+        README: replace_table(readme, render_tables(leaderboard["entries"], leaderboard["scenarios"])),
         PAGE: render_page(leaderboard),
     }
 

@@ -123,6 +123,14 @@ COLUMNS: tuple[Column, ...] = (
         "over runs of the success rate on the test seeds (more is better)",
     ),
     Column(
+        "detected",
+        "Detected",
+        lambda e: f"{100 * e['metrics']['detection_rate']:.0f}%",
+        lambda e: e["metrics"]["detection_rate"],
+        "Share of the test episodes in which an obstacle entered a detection circle: a success that never "
+        "detected anything was a memorised route, not avoidance",
+    ),
+    Column(
         "min_distance",
         "Min. distance (m)",
         min_distance_text,

@@ -64,11 +64,11 @@ def test_readme_table_is_regenerated_between_the_markers(repo, make_submission):
     assert "old table" not in readme
     assert "### `auvbench/SingleObstacle-v0`" in readme
     assert (
-        "| 1 | Bravo | 3/3 | 2.50 | 3.00 | 9000 | 0.67 [0.00, 1.00] | -50.00 [-60.00, -40.00] | "
+        "| 1 | Bravo | 3/3 | 100% | 2.50 | 3.00 | 9000 | 0.67 [0.00, 1.00] | -50.00 [-60.00, -40.00] | "
         "paper (500 episodes) | yes | Ada Lovelace | 2026-12-01 |"
     ) in readme
-    assert "| 4 | Alpha | 2/3 | 4.00 (4.00, 5.00) | 3.00 | 3000 |" in readme
-    assert "| 6 | Foxtrot | 2/3 | 4.00 | 3.00 | — |" in readme
+    assert "| 4 | Alpha | 2/3 | 100% | 4.00 (4.00, 5.00) | 3.00 | 3000 |" in readme
+    assert "| 6 | Foxtrot | 2/3 | 100% | 4.00 | 3.00 | — |" in readme
 
 
 def test_readme_without_markers_is_an_error(repo, make_submission):
@@ -164,7 +164,7 @@ def test_a_version_bump_retires_old_entries(repo, make_submission):
         ("Old", 0, True, None),
     ]
     readme = result.outputs[README]
-    assert readme.index("### `auvbench/SingleObstacle-v1`") < readme.index("### Retired entries")
+    assert readme.index("### `auvbench/SingleObstacle-v1`") < readme.index("## Retired entries")
     assert "| Old | auvbench/SingleObstacle-v0 | 2/3 |" in readme
 
     def evaluator(result, root):
@@ -203,8 +203,8 @@ def test_random_scenarios_rank_by_success_rate_then_clearance(repo, make_submiss
     ]
     assert {e["scenario"]["randomised"] for e in entries} == {True}
     readme = plan(repo, REGISTRY, reproduces).outputs[README]
-    assert "| 1 | Close | 90% of seeds | — | 2.00 | 2000 |" in readme
-    assert "| 2 | Wide | 50% of seeds | — | 3.50 | 2000 |" in readme
+    assert "| 1 | Close | 90% of seeds | 100% | — | 2.00 | 2000 |" in readme
+    assert "| 2 | Wide | 50% of seeds | 100% | — | 3.50 | 2000 |" in readme
 
 
 def test_env_kwargs_make_a_separate_task(repo, make_submission):
@@ -258,3 +258,49 @@ def test_write_atomic_replaces_whole_files_only(tmp_path, monkeypatch):
         write_atomic(target, "new\n")
     assert target.read_text() == "old\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["leaderboard.json"]
+
+
+def test_detection_rate_is_the_share_of_test_episodes_with_a_detection():
+    from auvbench.leaderboard.build import detection_rate
+
+    agents = [
+        {"episodes": [{"trigger_rate": 0.0}, {"trigger_rate": 0.25}]},
+        {"episodes": [{"trigger_rate": 0.0}, {"trigger_rate": 0.0}]},
+    ]
+    assert detection_rate(agents) == 0.25
+
+
+def test_main_track_scenarios_show_their_reference_lines_before_any_entry(repo, make_submission):
+    """Every v1 random scenario gets a section with the blind-route and privileged-controller rates of
+    docs/scenario_properties.json, even with no entry; the paper track is labelled with what it shows."""
+    import json as json_module
+
+    measured = {
+        "blind_route": {"name": "bend 0.5 -10 m", "test_success": 0.029, "train_success": 0.04, "family_size": 61},
+        "controller": 0.999,
+        "n_test_seeds": 1000,
+    }
+    (repo / "docs").mkdir(exist_ok=True)
+    (repo / "docs" / "scenario_properties.json").write_text(json_module.dumps({"RandomStatic-v1": measured}))
+    make_submission("Old")
+    result = plan(repo, REGISTRY, reproduces)
+    readme = result.outputs[README]
+    main = readme.index("## Main track: the v1 random scenarios")
+    assert main < readme.index("## Paper reproduction track") < readme.index("### `auvbench/SingleObstacle-v0`")
+    assert (
+        "### `auvbench/RandomStatic-v1`\n\nReference lines on 1000 held-out layouts: best blind route 2.9%, "
+        "privileged controller 99.9%.\n\nNo submissions yet"
+    ) in readme
+    assert "### `auvbench/RandomDynamic-v1`\n\nReference lines not measured" in readme
+    assert "A memorised route solves them" in readme
+    records = {s["id"]: s for s in result.leaderboard["scenarios"]}
+    assert records["auvbench/RandomStatic-v1"]["reference_lines"]["privileged_controller"] == 0.999
+    assert records["auvbench/SingleObstacle-v0"] == {
+        "id": "auvbench/SingleObstacle-v0",
+        "track": "paper",
+        "reference_lines": None,
+    }
+    assert result.leaderboard["entries"][0]["scenario"]["track"] == "paper"
+    page = result.outputs["leaderboard/index.html"]
+    assert 'id="track-main"' in page and "privileged controller 99.9%" in page
+    assert 'data-track="paper"' in page
