@@ -213,3 +213,23 @@ def test_the_committed_measurements_cover_the_main_track_and_meet_every_bound():
         assert result["n_test_seeds"] == len(TEST_SEEDS) and result["test_seeds"] == [10_000, 10_999]
         assert result["blind_route"]["family_size"] == len(ROUTES)
         assert all(meets_limits(result).values()), (name, meets_limits(result))
+
+
+def test_v1_penalises_ending_early_more_than_the_paper():
+    """A v1 route takes about 270 steps: with the paper's -20 a crash at the first wall paid as well as reaching
+    the target, so v1 defaults to -100 for a collision or leaving the arena; reward_coefficients overrides it."""
+    v1 = gym.make("auvbench/RandomStatic-v1").unwrapped.reward_config
+    assert (v1.collision_penalty, v1.out_of_bounds_penalty) == (-100.0, -100.0)
+    assert (v1.unsafe_penalty, v1.success_bonus, v1.k_t) == (-5.0, 15.0, 0.5)  # the rest is the paper's
+    paper = gym.make("auvbench/SingleObstacle-v0").unwrapped.reward_config
+    assert (paper.collision_penalty, paper.out_of_bounds_penalty) == (-20.0, -20.0)
+    overridden = gym.make("auvbench/RandomStatic-v1", reward_coefficients={"collision_penalty": -20.0})
+    assert overridden.unwrapped.reward_config.collision_penalty == -20.0
+    assert overridden.unwrapped.reward_config.out_of_bounds_penalty == -100.0
+    with gym.make("auvbench/RandomStatic-v1") as env:
+        env.reset(seed=10_000)
+        for _ in range(400):
+            _, reward, terminated, truncated, info = env.step(np.zeros(1, np.float32))
+            if terminated or truncated:
+                break
+        assert info["collision"] and info["reward_terms"]["collision"] == -100.0
