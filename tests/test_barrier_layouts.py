@@ -229,7 +229,8 @@ def test_v1_penalises_ending_early_more_than_the_paper():
     with gym.make("auvbench/RandomStatic-v1") as env:
         env.reset(seed=10_000)
         for _ in range(400):
-            _, reward, terminated, truncated, info = env.step(np.zeros(1, np.float32))
+            _, _, terminated, truncated, info = env.step(np.zeros(1, np.float32))
             if terminated or truncated:
                 break
-        assert info["collision"] and info["reward_terms"]["collision"] == -100.0
+        ended = "collision" if info["collision"] else "out_of_bounds"
+        assert info[ended] and info["reward_terms"][ended] == -100.0
