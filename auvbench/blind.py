@@ -85,11 +85,18 @@ def _world_points(route: BlindRoute, start: np.ndarray, target: np.ndarray) -> n
 
 def follow(route: BlindRoute, scenario: str, seeds: Sequence[int], env_kwargs: dict | None = None) -> np.ndarray:
     """Success (bool per seed) of following ``route`` from the vehicle's own pose on each layout seed."""
+    return fly(route, scenario, seeds, env_kwargs)["success"]
+
+
+def fly(
+    route: BlindRoute, scenario: str, seeds: Sequence[int], env_kwargs: dict | None = None
+) -> dict[str, np.ndarray]:
+    """How each episode of following ``route`` ended: ``success`` and ``collision``, bool per layout seed."""
     from auvbench.vector_env import AUVVectorEnv
 
     seeds = [int(s) for s in seeds]
     resolved = get(scenario)
-    successes = []
+    outcomes: dict[str, list[np.ndarray]] = {"success": [], "collision": []}
     for first in range(0, len(seeds), BATCH):
         chunk = seeds[first : first + BATCH]
         env = AUVVectorEnv(
@@ -105,6 +112,7 @@ def follow(route: BlindRoute, scenario: str, seeds: Sequence[int], env_kwargs: d
         last = points.shape[1] - 1
         running = np.ones(len(chunk), dtype=bool)
         success = np.zeros(len(chunk), dtype=bool)
+        collision = np.zeros(len(chunk), dtype=bool)
         rows = np.arange(len(chunk))
         for _ in range(env.max_episode_steps):
             x, y, psi, r = env.vehicle[:, 0], env.vehicle[:, 1], env.vehicle[:, 2], env.vehicle[:, 5]
@@ -120,12 +128,14 @@ def follow(route: BlindRoute, scenario: str, seeds: Sequence[int], env_kwargs: d
             _, _, terminated, truncated, info = env.step(np.where(running, action, 0.0)[:, None])
             finished = running & (terminated | truncated)
             success |= finished & info["is_success"]
+            collision |= finished & info["collision"]
             running &= ~finished
             if not running.any():
                 break
         env.close()
-        successes.append(success)
-    return np.concatenate(successes)
+        outcomes["success"].append(success)
+        outcomes["collision"].append(collision)
+    return {name: np.concatenate(parts) for name, parts in outcomes.items()}
 
 
 @dataclass(frozen=True)

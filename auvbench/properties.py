@@ -27,7 +27,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from auvbench.blind import ROUTES, select_route
+from auvbench.blind import ROUTES, fly, select_route
 from auvbench.controllers import AvoidanceController
 from auvbench.files import write_atomic
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, get
@@ -57,29 +57,10 @@ def controller_episodes(scenario: str, seeds: Sequence[int]) -> dict[str, np.nda
 
 
 def straight_collisions(scenario: str, seeds: Sequence[int]) -> np.ndarray:
-    """Per seed: whether line-of-sight guidance straight at the target ends in a collision."""
-    from gymnasium.vector import AutoresetMode
-
-    from auvbench.vector_env import AUVVectorEnv
-
-    seeds = [int(s) for s in seeds]
-    env = AUVVectorEnv(len(seeds), get(scenario).versioned_name, autoreset_mode=AutoresetMode.DISABLED)
-    env.reset(seed=seeds)
-    running = np.ones(len(seeds), dtype=bool)
-    collision = np.zeros(len(seeds), dtype=bool)
-    target = env._static["target"]
-    for _ in range(env.max_episode_steps):
-        x, y, psi, r = env.vehicle[:, 0], env.vehicle[:, 1], env.vehicle[:, 2], env.vehicle[:, 5]
-        error = np.remainder(np.arctan2(target[:, 1] - y, target[:, 0] - x) - psi + np.pi, 2 * np.pi) - np.pi
-        action = np.clip(3.0 * error - 1.5 * r, -1.0, 1.0)
-        _, _, terminated, truncated, info = env.step(np.where(running, action, 0.0)[:, None])
-        finished = running & (terminated | truncated)
-        collision |= finished & info["collision"]
-        running &= ~finished
-        if not running.any():
-            break
-    env.close()
-    return collision
+    """Per seed: whether line-of-sight guidance straight at the target (the family's ``straight`` route)
+    ends in a collision."""
+    straight = next(route for route in ROUTES if route.name == "straight")
+    return fly(straight, scenario, seeds)["collision"]
 
 
 def measure(
