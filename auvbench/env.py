@@ -11,6 +11,7 @@ import numpy as np
 
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
+from auvbench.env_limits import check_env_kwargs
 from auvbench.fast_step import LayoutConstants, fused_step, info_arrays, layout_constants, reward_constants
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
@@ -53,13 +54,14 @@ class AUVEnv(gym.Env):
     `reward="plain"` sets `k_o2 = 0`.
 
     ## Starting State
-    The scenario's start (by default (0, 0), heading 0), surge at cruise speed, sway, yaw rate and rudder zero.
-    Random scenarios draw their layout from the reset seed (training seeds 0-9,999 when no seed is given).
+    The scenario's start (by default (0, 0), heading 0; random in the v1 random scenarios, with a random target),
+    surge at cruise speed, sway, yaw rate and rudder zero. Random scenarios draw their layout from the reset seed
+    (training seeds 0-9,999 when no seed is given; 10,000-10,999 are the held-out test layouts).
 
     ## Episode End
     Terminated on reaching the target (`info["is_success"]`), on a collision (centre distance within the
     obstacle's collision circle) or on leaving the arena. Truncated by the registration's `max_episode_steps`
-    (300 steps of 0.5 s).
+    (300 steps of 0.5 s; 400 in the v1 random scenarios).
 
     ## Arguments
     ```python
@@ -70,15 +72,20 @@ class AUVEnv(gym.Env):
     ```
     * `scenario`: a registered scenario name (or a :class:`~auvbench.scenarios.Scenario`).
     * `dynamics`: vehicle model, `"remus100"` (3-DOF, default) or `"nomoto"` (first-order yaw).
-    * `observation`: `"et"`, `"oracle"` or `"sonar"`; `obstacle_slots`: obstacle slots of et/oracle;
-      `sonar_rays`: beams of sonar.
+    * `observation`: `"et"`, `"blind"` (et with every obstacle field zeroed: the control for learned agents),
+      `"oracle"` or `"sonar"`; `obstacle_slots`: obstacle slots of et/blind/oracle (default: the scenario's, 1 on
+      the paper's and v0, 4 on v1); `sonar_rays`: beams of sonar.
     * `reward`: `"et"` or `"plain"`; `reward_coefficients`: a dict of :class:`~auvbench.reward.RewardConfig` fields.
     * `sensor_range` (m beyond the obstacle surface), `current` (`(speed m/s, direction rad)`),
       `sensor_noise` (`(range std m, bearing std rad)`), `action_delay` (steps), `rudder_failure`
       (dict of :class:`~auvbench.scenarios.RudderFailure` fields): override the scenario's values.
+    * Upper bounds (:mod:`auvbench.env_limits`): `obstacle_slots` <= 16, `sonar_rays` <= 360, `action_delay` <= 20
+      steps, `sensor_range` <= 100 m, current speed <= 3 m/s, sensor noise std <= 5 m and <= pi/4 rad.
 
     ## Version History
     * v0: initial release (auvbench 0.1.0).
+    * v1 (the random scenarios only): random start, heading and target, three walls with one gap each across a
+      channel, so that a route that never reads an obstacle fails (`auvbench.scenarios.VERSION_HISTORY`).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
@@ -102,11 +109,17 @@ class AUVEnv(gym.Env):
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        check_env_kwargs(
+            obstacle_slots=obstacle_slots, sonar_rays=sonar_rays, sensor_range=sensor_range, current=current,
+            sensor_noise=sensor_noise, action_delay=action_delay,
+        )  # fmt: skip
         self.scenario = scenario if isinstance(scenario, Scenario) else get(scenario)
         self.render_mode = render_mode
         self.model: VehicleModel = accelerate(get_model(dynamics))
         self._delta_max = self.model.delta_max
-        self.reward_config = RewardConfig.from_any({**(reward_coefficients or {}), "mode": reward})
+        self.reward_config = RewardConfig.from_any(
+            {**dict(self.scenario.reward_defaults), **(reward_coefficients or {}), "mode": reward}
+        )
         self._reward_constants = reward_constants(self.reward_config)
         self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
         self.layout = self.layout_for_seed(0)

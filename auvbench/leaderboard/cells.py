@@ -7,6 +7,7 @@ strings; ``None`` sorts last whatever the direction.
 
 from __future__ import annotations
 
+import unicodedata
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -26,6 +27,15 @@ class Column:
     text: Callable[[Entry], str]
     sort: Callable[[Entry], SortKey]
     title: str
+
+
+def printable(text: str) -> str:
+    """``text`` without control and format characters (NUL, U+202E RIGHT-TO-LEFT OVERRIDE and the other bidi
+    controls, zero-width characters): submitted text cannot hide or reorder what the page shows. Line breaks
+    and tabs become spaces."""
+    return "".join(
+        " " if char in "\t\n\r" else char for char in text if char in "\t\n\r" or unicodedata.category(char)[0] != "C"
+    )
 
 
 def number(value: float | None, digits: int = 2) -> str:
@@ -70,6 +80,12 @@ def protocol_text(entry: Entry) -> str:
     return "budget: " + ", ".join(parts)
 
 
+def verified_text(entry: Entry) -> str:
+    """``yes`` or ``no``, and ``(training unaudited)`` when the Monitor logs lack the layout seeds."""
+    text = "yes" if entry["verified"] else "no"
+    return text + " (training unaudited)" if entry["training_audit"].startswith("unaudited") else text
+
+
 def _steps(entry: Entry) -> float | None:
     return entry["metrics"]["median_steps_to_convergence"]
 
@@ -105,6 +121,14 @@ COLUMNS: tuple[Column, ...] = (
         lambda e: e["metrics"]["mean_final_success"] if e["scenario"]["randomised"] else e["metrics"]["success_count"],
         "Runs whose final deterministic policy succeeds, of the runs submitted; on random scenarios the mean "
         "over runs of the success rate on the test seeds (more is better)",
+    ),
+    Column(
+        "detected",
+        "Detected",
+        lambda e: f"{100 * e['metrics']['detection_rate']:.0f}%",
+        lambda e: e["metrics"]["detection_rate"],
+        "Share of the test episodes in which an obstacle entered a detection circle: a success that never "
+        "detected anything was a memorised route, not avoidance",
     ),
     Column(
         "min_distance",
@@ -148,9 +172,10 @@ COLUMNS: tuple[Column, ...] = (
     Column(
         "verified",
         "Verified",
-        lambda e: "yes" if e["verified"] else "no",
+        verified_text,
         lambda e: int(e["verified"]),
-        "CI re-evaluated the submitted agents and logs and got the claimed numbers",
+        "CI re-evaluated the submitted agents and logs and got the claimed numbers; 'training unaudited': the "
+        "Monitor logs do not record each training episode's layout seed",
     ),
     Column(
         "submitter",

@@ -1,8 +1,9 @@
 """``validate``: a submission is well formed, its files are the ones it names, its numbers agree (SPEC §9).
 
 A submission is untrusted input. It is parsed with :mod:`json` only (no NaN or Infinity, no duplicate keys,
-bounded size), checked with the JSON Schema of :mod:`auvbench.leaderboard.schema`, and nothing in it is ever
-executed or unpickled. Every path it names must be relative to the repository root and stay inside it.
+bounded size and nesting depth), checked with the JSON Schema of :mod:`auvbench.leaderboard.schema`, and
+nothing in it is ever executed or unpickled. Every path it names must be relative to the repository root
+and stay inside it.
 
 Each problem is one line ``<json path>: <what is wrong, with the value>``; :class:`InvalidSubmissionError`
 carries them all, so a contributor sees every problem in one run.
@@ -10,6 +11,7 @@ carries them all, so a contributor sees every problem in one run.
 
 from __future__ import annotations
 
+import csv
 import datetime
 import json
 import re
@@ -21,14 +23,24 @@ from typing import Any
 from auvbench import scenarios
 from auvbench.evaluate.loading import sha256_file
 from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
+from auvbench.scenarios.protocol import canonical_protocol
 
-MAX_JSON_BYTES = 50_000_000
 MAX_FILE_BYTES = 10_000_000
 """Largest file a submission may reference (agents, logs, figures, result): the repository stays small."""
+MAX_JSON_BYTES = MAX_FILE_BYTES
+"""Largest submission file, embedded result included (the same 10 MB as any referenced file)."""
+MAX_JSON_DEPTH = 64
+"""Deepest nesting of arrays and objects in a submission or result (the evaluator's result nests 6 deep)."""
 MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
 """``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
 GYM_ID = re.compile(r"^(?:auvbench/)?(?P<name>[A-Za-z0-9_]+)-v(?P<version>[0-9]+)$")
 """A versioned scenario id: ``auvbench/SingleObstacle-v0`` or ``SingleObstacle-v0``."""
+# The ``training_audit`` of an entry: audited, not needed (fixed layout), or unaudited (check_training_logs).
+AUDITED = "layout seeds recorded: no training episode used a held-out test seed"
+NOT_APPLICABLE = "not needed: a fixed layout (the layout seed does not change the episode)"
+UNAUDITED = "unaudited: the Monitor logs do not record layout_seed (accepted on version 0 only)"
+LAYOUT_SEED_COLUMN = "layout_seed"
+"""The Monitor column (``info_keywords``) holding each training episode's layout seed."""
 
 
 class InvalidSubmissionError(ValueError):
@@ -46,7 +58,8 @@ class ValidSubmission:
 
     ``rel_path`` is the submission file relative to the root (POSIX), ``data`` the parsed file,
     ``result`` the evaluator's result block (embedded or loaded from ``result_file``),
-    ``scenario_name`` the registry name and ``current_version`` the version registered now.
+    ``scenario_name`` the registry name, ``current_version`` the version registered now and
+    ``training_audit`` what the Monitor logs show about the training layouts (:func:`check_training_logs`).
     """
 
     rel_path: str
@@ -55,11 +68,14 @@ class ValidSubmission:
     result: dict[str, Any]
     scenario_name: str
     current_version: int
+    training_audit: str = NOT_APPLICABLE
+    registered_versions: tuple[int, ...] = ()
 
     @property
     def retired(self) -> bool:
-        """The scenario was bumped past the version this entry was evaluated on."""
-        return self.result["scenario"]["version"] < self.current_version
+        """The version this entry was evaluated on is no longer registered (a registered older version, such as
+        the frozen v0 random scenarios beside v1, stays live: its entries are verified and ranked)."""
+        return self.result["scenario"]["version"] not in (self.registered_versions or (self.current_version,))
 
 
 def _reject_constant(name: str) -> Any:
@@ -83,7 +99,7 @@ def load_json(path: Path) -> Any:
     if size > MAX_JSON_BYTES:
         raise ValueError(f"file is {size} bytes, more than the {MAX_JSON_BYTES} allowed")
     try:
-        return json.loads(
+        document = json.loads(
             path.read_bytes().decode("utf-8"),
             parse_constant=_reject_constant,
             object_pairs_hook=_no_duplicate_keys,
@@ -92,6 +108,25 @@ def load_json(path: Path) -> Any:
         raise ValueError(f"not UTF-8 text ({error.reason} at byte {error.start})") from None
     except json.JSONDecodeError as error:
         raise ValueError(f"not valid JSON: {error.msg} at line {error.lineno} column {error.colno}") from None
+    except RecursionError:
+        raise ValueError(f"arrays and objects nested more than {MAX_JSON_DEPTH} deep") from None
+    depth = json_depth(document)
+    if depth > MAX_JSON_DEPTH:
+        raise ValueError(f"arrays and objects nested {depth} deep, more than the {MAX_JSON_DEPTH} allowed")
+    return document
+
+
+def json_depth(document: Any) -> int:
+    """How deeply arrays and objects nest in a parsed JSON document (iteratively: no recursion limit)."""
+    deepest, stack = 0, [(document, 1)]
+    while stack:
+        value, depth = stack.pop()
+        children = value.values() if isinstance(value, dict) else value if isinstance(value, list) else None
+        if children is None:
+            continue
+        deepest = max(deepest, depth)
+        stack.extend((child, depth + 1) for child in children)
+    return deepest
 
 
 def resolve_inside(root: Path, rel: str) -> Path:
@@ -110,10 +145,16 @@ def resolve_inside(root: Path, rel: str) -> Path:
 
 @dataclass(frozen=True)
 class Registered:
-    """What validation needs of a registered scenario: its current ``version``, whether it is ``randomised``."""
+    """What validation needs of a registered scenario: its newest ``version``, whether it is ``randomised``, and
+    every version still registered (``versions``; empty means the newest only)."""
 
     version: int
     randomised: bool
+    versions: tuple[int, ...] = ()
+
+    @property
+    def live_versions(self) -> tuple[int, ...]:
+        return self.versions or (self.version,)
 
 
 Registry = Mapping[str, Registered]
@@ -121,8 +162,14 @@ Registry = Mapping[str, Registered]
 
 def registered_scenarios() -> dict[str, Registered]:
     """Scenario name -> :class:`Registered`, from :mod:`auvbench.scenarios`."""
-    registered = [scenarios.get(name) for name in scenarios.names()]
-    return {scenario.name: Registered(scenario.version, scenario.randomised) for scenario in registered}
+    registered = sorted((scenarios.get(name) for name in scenarios.names()), key=lambda s: s.version)
+    versions: dict[str, list[int]] = {}
+    for scenario in registered:
+        versions.setdefault(scenario.name, []).append(scenario.version)
+    return {  # the newest version of each name comes last in the sorted list
+        scenario.name: Registered(scenario.version, scenario.randomised, tuple(versions[scenario.name]))
+        for scenario in registered
+    }
 
 
 def scenario_name(scenario: Mapping[str, Any]) -> str:
@@ -170,8 +217,13 @@ def _check_scenario(scenario: Mapping[str, Any], where: str, registry: Registry)
     return problems
 
 
+def _seed_list(seeds: list[int]) -> str:
+    return f"{len(seeds)} seeds {seeds[:5]}{' ...' if len(seeds) > 5 else ''}"
+
+
 def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -> list[str]:
-    """Env kwargs may not override the registered time limit or checks; random layouts use held-out seeds."""
+    """The scenario version's canonical protocol (seeds, episodes, deterministic actions) and no env kwarg
+    that overrides the registered task."""
     evaluation = result["evaluation"]
     problems = [
         f"{where}.evaluation.env_kwargs.{key}: {evaluation['env_kwargs'][key]!r}: gymnasium.make's own "
@@ -179,19 +231,85 @@ def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -
         for key in MAKE_ARGUMENTS
         if key in evaluation["env_kwargs"]
     ]
-    test_seeds = scenarios.TEST_SEEDS
-    outside = [seed for seed in evaluation["seeds"] if seed not in test_seeds]
-    if randomised and outside:
+    if "scenario" in evaluation["env_kwargs"]:
         problems.append(
-            f"{where}.evaluation.seeds: {outside[:5]} are not held-out test seeds "
-            f"({test_seeds.start}-{test_seeds.stop - 1}, SPEC §5)"
+            f"{where}.evaluation.env_kwargs.scenario: {evaluation['env_kwargs']['scenario']!r}: the scenario is "
+            f"{where}.scenario.id, an env kwarg may not replace it"
+        )
+    version = result["scenario"]["version"]
+    protocol = canonical_protocol(randomised, version)
+    name = f"{scenario_name(result['scenario'])}-v{version}"
+    canonical = f"the canonical protocol of {name} is {protocol.describe()}"
+    if tuple(evaluation["seeds"]) != protocol.seeds:
+        problems.append(
+            f"{where}.evaluation.seeds: {_seed_list(evaluation['seeds'])}, but {canonical}; "
+            "evaluate without --seeds or --episodes"
         )
     if evaluation["episodes_per_agent"] != len(evaluation["seeds"]):
         problems.append(
             f"{where}.evaluation.episodes_per_agent: {evaluation['episodes_per_agent']}, but "
             f"{where}.evaluation.seeds has {len(evaluation['seeds'])} seeds"
         )
+    if evaluation["deterministic"] is not protocol.deterministic:
+        problems.append(f"{where}.evaluation.deterministic: {evaluation['deterministic']}, but {canonical}")
+    label = evaluation.get("protocol", protocol.name)
+    if label != protocol.name:
+        problems.append(f"{where}.evaluation.protocol: {label!r}, but {canonical} (protocol {protocol.name!r})")
     return problems
+
+
+def _layout_seeds(path: Path) -> list[str] | None:
+    """The ``layout_seed`` column of a Monitor CSV as text, or None if the log has no such column."""
+    with path.open(encoding="utf-8", newline="") as handle:
+        handle.readline()  # the '#{json}' comment line
+        reader = csv.DictReader(handle)
+        if LAYOUT_SEED_COLUMN not in (reader.fieldnames or ()):
+            return None
+        return [row.get(LAYOUT_SEED_COLUMN) or "" for row in reader]
+
+
+def check_training_logs(
+    root: Path, result: Mapping[str, Any], where: str, randomised: bool
+) -> tuple[list[str], str]:
+    """The training audit (SPEC §9): problems, and the entry's ``training_audit`` text.
+
+    On a random scenario every Monitor log must record each episode's ``layout_seed``, and none may be a
+    held-out test seed. Logs without the column are accepted, and the entry marked unaudited, only at
+    version 0 (whose reference runs predate the column); fixed layouts need no audit.
+    """
+    if not randomised:
+        return [], NOT_APPLICABLE
+    test_seeds = scenarios.TEST_SEEDS
+    problems, unaudited = [], []
+    for index, log in enumerate(result["logs"]):
+        name = f"{where}.logs[{index}].path"
+        try:
+            seeds = _layout_seeds(resolve_inside(root, log["path"]))
+        except (OSError, ValueError, csv.Error) as error:
+            problems.append(f"{name}: {log['path']!r} cannot be read as a Monitor CSV: {error}")
+            continue
+        if seeds is None:
+            unaudited.append(name)
+            continue
+        for row, text in enumerate(seeds, start=1):
+            try:
+                seed = int(text)
+            except ValueError:
+                problems.append(f"{name}: {log['path']!r} episode {row}: layout_seed {text!r} is not an integer")
+                break
+            if seed in test_seeds:
+                problems.append(
+                    f"{name}: {log['path']!r} episode {row}: trained on layout seed {seed}, a held-out test "
+                    f"seed ({test_seeds.start}-{test_seeds.stop - 1}); train on seeds 0-{test_seeds.start - 1}"
+                )
+                break
+    if unaudited and result["scenario"]["version"] > 0:
+        problems += [
+            f"{name}: the Monitor log has no '{LAYOUT_SEED_COLUMN}' column; record it with "
+            f"Monitor(env, path, info_keywords=('is_success', '{LAYOUT_SEED_COLUMN}'))"
+            for name in unaudited
+        ]
+    return problems, (UNAUDITED if unaudited else AUDITED)
 
 
 def _check_interval(block: Mapping[str, Any], where: str) -> list[str]:
@@ -220,9 +338,14 @@ def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where
     n_runs = metrics["n_runs"]
     problems = []
     try:
-        datetime.date.fromisoformat(data["date"])
+        date = datetime.date.fromisoformat(data["date"])
     except ValueError:
         problems.append(f"$.date: {data['date']!r} is not a calendar date (YYYY-MM-DD)")
+    else:
+        # a day of slack: the submitter's calendar may be ahead of UTC
+        latest = datetime.datetime.now(datetime.timezone.utc).date() + datetime.timedelta(days=1)
+        if date > latest:
+            problems.append(f"$.date: {data['date']!r} is in the future (latest accepted: {latest.isoformat()})")
     problems += _check_protocol(data, result, where)
     if metrics["success_count"] > n_runs:
         problems.append(f"{where}.metrics.success_count: {metrics['success_count']} is more than n_runs = {n_runs}")
@@ -298,8 +421,11 @@ def validate_submission(path: Path, root: Path, registry: Registry | None = None
             _check_file(root, entry, f"{where}.{field}[{index}]", problems)
     problems += _check_scenario(result["scenario"], f"{where}.scenario", registry)
     name = scenario_name(result["scenario"])
-    problems += _check_evaluation(result, where, name in registry and registry[name].randomised)
+    randomised = name in registry and registry[name].randomised
+    problems += _check_evaluation(result, where, randomised)
     problems += _check_consistency(data, result, where)
+    audit_problems, audit = check_training_logs(root, result, where, randomised) if not problems else ([], "")
+    problems += audit_problems
     if problems:
         raise InvalidSubmissionError(rel_path, problems)
     return ValidSubmission(
@@ -309,4 +435,6 @@ def validate_submission(path: Path, root: Path, registry: Registry | None = None
         result=result,
         scenario_name=name,
         current_version=registry[name].version,
+        training_audit=audit,
+        registered_versions=registry[name].live_versions,
     )

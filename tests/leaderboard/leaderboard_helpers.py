@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import copy
 import hashlib
 import json
 import struct
 import zlib
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -168,3 +170,8 @@ def make_ranking_case(make_submission) -> None:
             mean_min_distance=distance,
             median_steps_to_convergence=steps,
         )
+
+
+def reproduces(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
+    """An evaluator whose re-evaluation gives every claimed number: each entry verifies (and so is ranked)."""
+    return copy.deepcopy(dict(result))
