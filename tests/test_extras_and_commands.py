@@ -20,13 +20,16 @@ from auvbench.extras import (
 )
 
 REPO = Path(__file__).resolve().parents[1]
+INTERNAL = {"auvbench.leaderboard.sandbox": "the sandbox's child process, started by the leaderboard, not by a user"}
+"""Modules with a ``__main__`` block that are not commands, and why."""
 COMMANDS = sorted(
-    ".".join(path.relative_to(REPO).with_suffix("").parts).removesuffix(".__main__")
+    name
     for folder in ("auvbench", "baselines", "benchmarks")
     for path in (REPO / folder).rglob("*.py")
     if 'if __name__ == "__main__":' in path.read_text()
+    and (name := ".".join(path.relative_to(REPO).with_suffix("").parts).removesuffix(".__main__")) not in INTERNAL
 )
-"""Every module of the checkout that runs as ``python -m``."""
+"""Every module of the checkout that runs as ``python -m`` (a user's command)."""
 
 
 def run_python(*args: str, cwd: Path = REPO) -> subprocess.CompletedProcess:
