@@ -97,7 +97,7 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
     ]
     rows += [
         Target(
-            "3. batched env, 1024 envs, v1 layouts (cold autoresets: nothing cached)",
+            "2. batched env, 1024 envs, v1 layouts (cold autoresets: nothing cached)",
             f"{env_id} x1024 native",
             f"{wl.PEER_ENV} x64 SyncVectorEnv",
             lambda env_id=env_id: wl.vector_env(env_id, 1024, batch_steps, "vector_entry_point"),
