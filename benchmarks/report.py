@@ -173,6 +173,11 @@ def _layout_rows(quick: bool) -> list[str]:
     return rows
 
 
+def _target_number(row: str) -> int:
+    """The target number a row starts with (``| 3. ...`` -> 3)."""
+    return int(row.removeprefix("| ").split(".", 1)[0])
+
+
 def _import_row() -> str:
     """``import auvbench`` in a fresh interpreter (median of 5) against ``import gymnasium``."""
 
@@ -246,8 +251,8 @@ def report(quick: bool = False, training: bool = True, rounds: int | None = None
         "| target | auvbench | peer | ratio | goal: met |",
         "| --- | --- | --- | --- | --- |",
     ]
-    lines += [_row(target, rounds) for target in targets(quick, training, rounds)]
-    lines += _layout_rows(quick)
+    rows = [_row(target, rounds) for target in targets(quick, training, rounds)] + _layout_rows(quick)
+    lines += sorted(rows, key=_target_number)  # stable: rows of one target keep their order
     lines.append(_evaluation_row(quick))
     lines.append(_import_row())
     return "\n".join(lines)
