@@ -12,7 +12,7 @@ import numpy as np
 from auvbench.accel import accelerate
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.env_limits import check_env_kwargs
-from auvbench.fast_step import LayoutConstants, fused_step, info_arrays, layout_constants, reward_constants
+from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reward_constants
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
@@ -233,29 +233,25 @@ class AUVEnv(gym.Env):
 
 def step_info(world: World, terms: dict[str, float], layout_seed: int) -> dict[str, Any]:
     """The info of every step (SPEC §4, docs/architecture.md) for the world's state; the multi-agent view uses it
-    for each of its AUVs."""
+    for each of its AUVs. Plain Python values (tuples, lists, floats, bools): the batched env's info holds arrays."""
     vehicle, events = world.vehicle, world.events
     layout = world.layout
     sensor_range = layout.sensor_range
-    detected = [d <= o.radius + sensor_range for d, o in zip(events.distances, layout.obstacles)]
-    position, obstacle_positions, distances, detected_flags, unsafe_flags = info_arrays(
-        vehicle.x, vehicle.y, list(world.obstacle_positions), list(events.distances), detected, list(events.unsafe)
-    )
     return {
-        "position": position,
-        "heading": np.float64(vehicle.psi),
-        "speed": np.float64(math.hypot(vehicle.u, vehicle.v)),
-        "rudder": np.float64(vehicle.delta),
-        "obstacle_positions": obstacle_positions,
-        "obstacle_distances": distances,
-        "detected": detected_flags,
-        "in_unsafe_zone": unsafe_flags,
-        "is_success": np.bool_(events.success and not events.collision),
-        "collision": np.bool_(events.collision),
-        "out_of_bounds": np.bool_(events.out_of_bounds),
-        "unsafe": np.bool_(any(events.unsafe)),
+        "position": (vehicle.x, vehicle.y),
+        "heading": vehicle.psi,
+        "speed": math.hypot(vehicle.u, vehicle.v),
+        "rudder": vehicle.delta,
+        "obstacle_positions": list(world.obstacle_positions),
+        "obstacle_distances": list(events.distances),
+        "detected": [d <= o.radius + sensor_range for d, o in zip(events.distances, layout.obstacles)],
+        "in_unsafe_zone": list(events.unsafe),
+        "is_success": events.success and not events.collision,
+        "collision": events.collision,
+        "out_of_bounds": events.out_of_bounds,
+        "unsafe": any(events.unsafe),
         "reward_terms": terms,
-        "layout_seed": np.int64(layout_seed),
+        "layout_seed": layout_seed,
     }
 
 

@@ -45,36 +45,6 @@ class LayoutConstants(NamedTuple):
     range_noise_std: float  # m, on the measured distance (observation only)
     bearing_noise_std: float  # rad, on the measured bearing (observation only)
     kernel: Callable[..., tuple]  # the model's step kernel for dt and substeps (auvbench.accel.bound_kernel)
-    static_positions: np.ndarray | None  # (n, 2) read-only obstacle centres, m, when no obstacle moves (info)
-
-
-def info_arrays(
-    x: float,
-    y: float,
-    positions: list[tuple[float, float]] | np.ndarray,
-    distances: list[float],
-    detected: list[bool],
-    unsafe: list[bool],
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The info's per-step arrays: ``position`` (2,), ``obstacle_positions`` (n, 2), ``obstacle_distances`` (n,)
-    float64 and ``detected``, ``in_unsafe_zone`` (n,) bool, the same floats as the lists they are made from.
-
-    Numpy arrays rather than tuples and lists, so vector envs stack them into ``(num_envs, ...)`` arrays (what
-    TorchRL reads). ``positions`` may be an array: the fused step passes its layout's read-only array of static
-    centres, copied here (every info gets its own arrays), which is cheaper than converting the list.
-    """
-    obstacle_positions = (
-        positions.copy()
-        if isinstance(positions, np.ndarray)
-        else np.array(positions, dtype=np.float64).reshape(-1, 2)
-    )
-    return (
-        np.array((x, y)),
-        obstacle_positions,
-        np.array(distances, dtype=np.float64),
-        np.array(detected, dtype=bool),
-        np.array(unsafe, dtype=bool),
-    )
 
 
 def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstants:
@@ -100,17 +70,7 @@ def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstan
         range_noise_std=perturbations.range_noise_std,
         bearing_noise_std=perturbations.bearing_noise_std,
         kernel=bound_kernel(model, layout.dt, layout.substeps),
-        static_positions=_static_positions(layout),
     )
-
-
-def _static_positions(layout: ScenarioSpec) -> np.ndarray | None:
-    """The obstacle centres as a read-only ``(n, 2)`` array when none moves (the info's, shared by every step)."""
-    if any(o.motion is not None for o in layout.obstacles):
-        return None
-    positions = np.array([o.position for o in layout.obstacles], dtype=np.float64).reshape(-1, 2)
-    positions.flags.writeable = False
-    return positions
 
 
 def _motion_constants(motion: Motion | None) -> tuple[float, float, float, float, float, float] | None:
@@ -175,7 +135,7 @@ def fused_step(
     ``rng`` draws the sensor noise (per obstacle: range, then bearing), as ``observations.measured_obstacles``."""
     (
         obstacles, (tx, ty), target_radius, (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
-        sensor_range, dt, motions, all_static, plain_rudder, range_std, bearing_std, kernel, static_positions,
+        sensor_range, dt, motions, all_static, plain_rudder, range_std, bearing_std, kernel,
     ) = constants  # fmt: skip
     # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
     command = command_rad if plain_rudder else world.applied_rudder_command(command_rad)
@@ -264,24 +224,20 @@ def fused_step(
         values.append(-1.0 if rho_bar < -1.0 else 1.0 if rho_bar > 1.0 else rho_bar)
         values.append(-1.0 if alpha_bar < -1.0 else 1.0 if alpha_bar > 1.0 else alpha_bar)
     values.extend(UNDETECTED_SLOT * (slots - len(slot_values)))
-    position, obstacle_positions, obstacle_distances, detected_flags, unsafe_flags = info_arrays(
-        x, y, positions if static_positions is None else static_positions, distances, detected, unsafe
-    )
-    f64, b = np.float64, np.bool_  # numpy scalars: what TorchRL's info reader takes (the same floats)
-    info = {  # env.step_info
-        "position": position,
-        "heading": f64(psi),
-        "speed": f64(hypot(vehicle[3], vehicle[4])),
-        "rudder": f64(vehicle[6]),
-        "obstacle_positions": obstacle_positions,
-        "obstacle_distances": obstacle_distances,
-        "detected": detected_flags,
-        "in_unsafe_zone": unsafe_flags,
-        "is_success": b(is_success),
-        "collision": b(collision),
-        "out_of_bounds": b(out_of_bounds),
-        "unsafe": b(inside),
+    info = {  # env.step_info: plain Python values (numpy arrays would cost about 2 µs a step, a fifth of it)
+        "position": (x, y),
+        "heading": psi,
+        "speed": hypot(vehicle[3], vehicle[4]),
+        "rudder": vehicle[6],
+        "obstacle_positions": list(positions),
+        "obstacle_distances": list(distances),
+        "detected": detected,
+        "in_unsafe_zone": list(unsafe),
+        "is_success": is_success,
+        "collision": collision,
+        "out_of_bounds": out_of_bounds,
+        "unsafe": inside,
         "reward_terms": terms,
-        "layout_seed": np.int64(layout_seed),
+        "layout_seed": layout_seed,
     }
     return np.array(values, dtype=np.float32), sum(terms.values()), collision or success or out_of_bounds, info

@@ -271,23 +271,25 @@ def test_import_is_quiet_light_and_registers_everything():
 
 
 @pytest.mark.parametrize("env_id", ["auvbench/DynamicObstacle-v0", "auvbench/RandomStatic-v1"])
-def test_info_values_are_numpy_arrays_or_scalars(env_id):
-    """Vector envs stack arrays and numpy scalars into (num_envs, ...) arrays; tuples and lists become object
-    arrays, which TorchRL cannot read."""
+def test_info_keys_are_stable_and_values_plain(env_id):
+    """Every step's info has the reset's keys; its values are plain Python (a tuple, lists, floats, bools), which
+    cost nothing to build: numpy arrays would add about 2 µs to a 9 µs step. The batched env's info holds arrays
+    (tested in tests/test_vector_env.py); the episode's minima, once per episode, are arrays."""
     with gym.make(env_id) as env:
         steps = rollout(env, 10_000, lambda _env: straight_ahead())
     reset_info, final = steps[0][4], steps[-1][4]
     n = len(env.unwrapped.layout.obstacles)
-    shapes = {"position": (2,), "obstacle_positions": (n, 2), "obstacle_distances": (n,), "detected": (n,),
-              "in_unsafe_zone": (n,), "min_distance": (n,), "min_clearance": (n,)}  # fmt: skip
+    assert set(reset_info) | {"min_distance", "min_clearance"} == set(final)
     for info in (reset_info, final):
-        for key, value in info.items():
-            if key == "reward_terms":
-                assert all(isinstance(v, float) for v in value.values())
-            elif key in shapes:
-                assert isinstance(value, np.ndarray) and value.shape == shapes[key], key
-                assert value.dtype == (bool if key in ("detected", "in_unsafe_zone") else np.float64), key
-            else:  # numpy scalars: TorchRL's info reader takes them, not Python floats and bools
-                assert isinstance(value, (np.float64, np.bool_, np.int64)), key
+        assert isinstance(info["position"], tuple) and len(info["position"]) == 2
+        for key in ("obstacle_positions", "obstacle_distances", "detected", "in_unsafe_zone"):
+            assert isinstance(info[key], list) and len(info[key]) == n, key
+        for key in ("heading", "speed", "rudder"):
+            assert isinstance(info[key], float), key
+        for key in ("is_success", "collision", "out_of_bounds", "unsafe"):
+            assert isinstance(info[key], bool), key
+        assert all(isinstance(v, float) for v in info["reward_terms"].values())
+    for key in ("min_distance", "min_clearance"):
+        assert isinstance(final[key], np.ndarray) and final[key].shape == (n,), key
     assert set(reset_info["reward_terms"]) == set(final["reward_terms"])  # the same keys from reset on
     assert all(v == 0.0 for v in reset_info["reward_terms"].values())

@@ -76,7 +76,7 @@ def test_a_finished_auv_leaves_agents_and_its_hull_stays():
     for _ in range(3):
         _, _, _, _, infos = env.step({"auv_0": STRAIGHT})
         assert set(infos) == {"auv_0"}
-        assert infos["auv_0"]["obstacle_positions"].tolist() == [list(hull)]
+        assert np.asarray(infos["auv_0"]["obstacle_positions"]).tolist() == [list(hull)]
 
 
 def test_invalid_auv_counts_are_rejected():

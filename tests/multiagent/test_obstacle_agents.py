@@ -63,7 +63,7 @@ def test_obstacle_observation_holds_its_state_and_the_auvs():
         obs = observations[agent]
         assert env.observation_space(agent).contains(obs)
         assert obs.dtype == np.float32
-        np.testing.assert_array_equal(obs[:2], auv["obstacle_positions"][index].astype(np.float32))
+        np.testing.assert_array_equal(obs[:2], np.asarray(auv["obstacle_positions"][index], dtype=np.float32))
         np.testing.assert_array_equal(obs[2:4], np.float32(velocity))
         np.testing.assert_array_equal(obs[4:7], np.float32([*auv["position"], auv["heading"]]))
         assert obs[7] == 1.0
