@@ -8,7 +8,7 @@ layouts of a v1 random scenario):
   lateral: metres to starboard of the start-target line), ending at the target;
 * it is followed by line-of-sight guidance from the vehicle's own pose (position, heading, yaw rate) only,
   which is what a policy that cannot sense could learn;
-* the family (:data:`ROUTES`, 70 routes): straight, single bends to either side, wide boxes out to the
+* the family (:data:`ROUTES`, 61 routes): straight, single bends to either side, wide boxes out to the
   arena edge, zig-zags and two-level offsets.
 
 ``python -m auvbench.blind --scenario auvbench/RandomStatic-v1`` scores every route on training seeds,
@@ -47,7 +47,7 @@ class BlindRoute:
 
 
 def route_family() -> tuple[BlindRoute, ...]:
-    """The shipped family of blind routes (70)."""
+    """The shipped family of blind routes (61; a test keeps it at 50 or more)."""
     routes = [BlindRoute("straight", ())]
     for along in (0.3, 0.5, 0.7):
         for lateral in (5, 10, 15, 20, 25, 30):

@@ -234,3 +234,15 @@ def test_v1_penalises_ending_early_more_than_the_paper():
                 break
         ended = "collision" if info["collision"] else "out_of_bounds"
         assert info[ended] and info["reward_terms"][ended] == -100.0
+
+
+def test_the_blind_cli_names_the_route_and_both_rates(capsys):
+    from auvbench.blind import main
+
+    assert main(["--scenario", "auvbench/RandomStatic-v1", "--train-seeds", "20", "--test-seeds", "20"]) == 0
+    line = capsys.readouterr().out.strip().splitlines()[-1]
+    assert line.startswith("auvbench/RandomStatic-v1: best blind route '") and "of 61:" in line
+    assert "on 20 training seeds" in line and "on 20 held-out seeds" in line
+    with pytest.raises(SystemExit):
+        main(["--scenario", "auvbench/SingleObstacle-v0"])
+    assert "has one fixed layout" in capsys.readouterr().err
