@@ -246,3 +246,16 @@ def test_the_blind_cli_names_the_route_and_both_rates(capsys):
     with pytest.raises(SystemExit):
         main(["--scenario", "auvbench/SingleObstacle-v0"])
     assert "has one fixed layout" in capsys.readouterr().err
+
+
+def test_the_properties_cli_writes_its_measurements(tmp_path):
+    import json
+
+    from auvbench.properties import main
+
+    out = tmp_path / "properties.json"
+    assert main(["--scenario", "auvbench/RandomStatic-v1", "--test-seeds", "5", "--out", str(out)]) == 0
+    measured = json.loads(out.read_text())["RandomStatic-v1"]
+    assert measured["n_test_seeds"] == 5 and measured["test_seeds"] == [10_000, 10_004]
+    assert measured["straight_collides"] == 1.0 and 0.0 <= measured["controller"] <= 1.0
+    assert measured["blind_route"]["family_size"] == len(ROUTES)
