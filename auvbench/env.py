@@ -84,8 +84,8 @@ class AUVEnv(gym.Env):
 
     ## Version History
     * v0: initial release (auvbench 0.1.0).
-    * v1 (the random scenarios only): random start, heading and target, three walls with one gap each across a
-      channel, so that a route that never reads an obstacle fails (`auvbench.scenarios.VERSION_HISTORY`).
+    * v1 (the random scenarios only, auvbench 0.2.0): random start, heading and target, three walls with one gap
+      each across a channel, so that a route that never reads an obstacle fails (`auvbench.scenarios.VERSION_HISTORY`).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 2}
