@@ -1,4 +1,4 @@
-"""Safe loading of Stable-Baselines3 agent zips (issue 4, SPEC §9: submitted agents are untrusted).
+"""Safe loading of Stable-Baselines3 agent zips (SPEC §9: submitted agents are untrusted).
 
 SB3's ``load`` unpickles the ``:serialized:`` fields of the zip's ``data`` member with cloudpickle,
 so a crafted ``agent.zip`` runs arbitrary code. This module never unpickles anything:

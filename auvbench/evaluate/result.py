@@ -1,4 +1,4 @@
-"""The evaluation result JSON (issue 4; SPEC §7 metrics, the input of the leaderboard, SPEC §9).
+"""The evaluation result JSON (SPEC §7 metrics, the input of the leaderboard, SPEC §9).
 
 Schema (``schema_version`` 1; JSON Schema in ``result.schema.json`` next to this file). Distances in m,
 steps are control steps; every float is rounded to ``FLOAT_DECIMALS`` decimals.

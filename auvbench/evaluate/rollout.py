@@ -1,4 +1,4 @@
-"""Rolling a policy out on a scenario: :func:`evaluate_policy` (issue 4, SPEC §5 and §7).
+"""Rolling a policy out on a scenario: :func:`evaluate_policy` (SPEC §5 and §7).
 
 Any callable ``obs -> action`` can be scored, so agents from any library are evaluated the same way.
 The rollout of one episode is :func:`run_episode`; with ``batched=True`` a policy that maps a batch of

@@ -78,7 +78,7 @@ def test_steady_turning_radius(rudder_deg, expected_radius):
 
 
 # Fossen's 6-DOF REMUS 100 (Python Vehicle Simulator, vehicles/remus100.py, current code) in steady
-# turns, as the tracker issue quotes them (not re-run here): rudder deg -> (turning radius m, speed m/s).
+# turns, as reported for his current code (quoted, not re-run here): rudder deg -> (turning radius m, speed m/s).
 FOSSEN_6DOF_TURNS = {15.0: (20.91, 1.474), 20.0: (16.99, 1.459)}
 
 # This model's steady turns (300 s from straight cruise) when these tests were written, rudder deg ->
