@@ -133,9 +133,8 @@ class AvoidanceController:
             ox = positions[..., 0] + velocities[..., 0] * t
             oy = positions[..., 1] + velocities[..., 1] * t
             gaps = np.hypot(x - ox, y - oy) - np.asarray(world.unsafe_radii)[:, None, None]
-            if self.plan_route:  # the plan keeps off the static ones; a nearby moving one weighs fully
-                moving = np.asarray([o.is_moving for o in world.layout.obstacles])
-                gaps = np.where(moving[:, None, None], gaps, gaps + self.plan_static_slack)
+            if self._plan is not None:  # the plan keeps off the static ones; a nearby moving one weighs fully
+                gaps = np.where(self._plan.moving[:, None, None], gaps, gaps + self.plan_static_slack)
             clearance = np.minimum(clearance, gaps.min(axis=(0, 2)))
         return clearance
 
@@ -184,6 +183,7 @@ class RoutePlan:
         gx, gy = np.meshgrid(xs, ys, indexing="ij")
         self.shape = gx.shape
         free = np.ones(gx.shape, dtype=bool)
+        self.moving = np.asarray([o.is_moving for o in layout.obstacles], dtype=bool)
         for obstacle in layout.obstacles:
             if not obstacle.is_moving:
                 reach = layout.unsafe_radius(obstacle) + margin

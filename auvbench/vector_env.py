@@ -182,6 +182,10 @@ class AUVVectorEnv(VectorEnv):
         # Every per-layout constant lives in one float table and one bool table (a reset is one row copy each);
         # self._static holds named views of their columns.
         row = self._row(first)
+        # The fields every barrier layout of this scenario shares, taken once from the first layout's row.
+        self._shared_fields = {
+            name: row[name] for name in ("target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range")
+        }
         self._float_fields = [name for name in _STATIC_FIELDS if row[name].dtype != bool]
         self._bool_fields = [name for name in _STATIC_FIELDS if row[name].dtype == bool]
         self._float_table = np.zeros((n, sum(row[name].size for name in self._float_fields)))
@@ -353,9 +357,8 @@ class AUVVectorEnv(VectorEnv):
         s["failure_step"][indices] = np.where(failed, scalars[:, 7], np.inf)
         s["failure_stuck"][indices] = False
         s["failure_factor"][indices] = np.where(failed, config.rudder_failure_factor, 1.0)
-        template = self._row(first)
-        for name in ("target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range"):
-            s[name][indices] = template[name]
+        for name, value in self._shared_fields.items():
+            s[name][indices] = value
         s["range_std"][indices] = first.perturbations.range_noise_std
         s["bearing_std"][indices] = first.perturbations.bearing_noise_std
         scale = np.where(moving, np.where(obstacles[..., 9] == 1.0, 1.0, -1.0) * speed / length, 0.0)

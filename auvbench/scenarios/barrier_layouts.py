@@ -133,26 +133,26 @@ class BarrierLayoutConfig:
 
     def parameters(self) -> np.ndarray:
         """The config as the kernel's float vector (field order of :data:`_PARAMETER_NAMES`)."""
-        values: list[float] = []
-        for name in _PARAMETER_NAMES:
-            value = getattr(self, name)
-            if name == "rudder_failure_steps":
-                value = (-1.0, -1.0) if value is None else value
-            values.extend(value if isinstance(value, tuple) else (value,))
-        return np.asarray(values, dtype=np.float64)
+        return np.asarray([v for name in _PARAMETER_NAMES for v in _flat(getattr(self, name))], dtype=np.float64)
+
+
+def _flat(value: float | tuple[float, ...] | None) -> tuple[float, ...]:
+    """A field's floats in the parameter vector: a range gives two, a scalar one, an absent range (-1, -1)."""
+    if value is None:
+        return (-1.0, -1.0)
+    return value if isinstance(value, tuple) else (value,)
 
 
 _PARAMETER_NAMES = tuple(f.name for f in fields(BarrierLayoutConfig))
 
 
 def _parameter_offsets() -> dict[str, int]:
-    """Where each config field starts in :meth:`BarrierLayoutConfig.parameters` (ranges take two floats)."""
+    """Where each config field starts in :meth:`BarrierLayoutConfig.parameters`."""
     offsets, offset = {}, 0
     defaults = BarrierLayoutConfig()
     for name in _PARAMETER_NAMES:
-        value = getattr(defaults, name)
         offsets[name] = offset
-        offset += 2 if value is None else len(value) if isinstance(value, tuple) else 1
+        offset += len(_flat(getattr(defaults, name)))
     return offsets
 
 
