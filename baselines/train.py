@@ -39,6 +39,7 @@ import numpy as np
 import stable_baselines3
 import torch
 import yaml
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
 
@@ -48,6 +49,7 @@ from baselines.algorithms import ALGORITHMS, EVALUATOR_ALGOS, get_algorithm
 from baselines.callbacks import TrainingProtocol
 from baselines.checkpoint import latest_checkpoint, load_checkpoint, save_final_agent
 from baselines.config import CONFIG_DIR, load_hyperparameters, split_hyperparameters
+from baselines.heldout import DEFAULT_SEEDS, HeldOutCurve, truncate_curve
 from baselines.run_lock import RunLockedError, run_lock
 
 PAPER_EPISODES = 500
@@ -80,6 +82,10 @@ class RunSpec:
     """folder of the <algo>.yml hyperparameter files"""
     evaluate: bool = True
     """run auvbench's evaluator after training"""
+    heldout_every: int | None = None
+    """env steps between held-out evaluations of a random scenario (``heldout.csv``; None: no curve)"""
+    heldout_seeds: int = DEFAULT_SEEDS
+    """held-out test seeds per evaluation of the curve"""
 
     def __post_init__(self) -> None:
         get_algorithm(self.algo)
@@ -91,6 +97,10 @@ class RunSpec:
             raise ValueError(f"RunSpec: timesteps must be >= 1, got {self.timesteps}")
         if self.checkpoint_every < 1:
             raise ValueError(f"RunSpec: checkpoint_every must be >= 1, got {self.checkpoint_every}")
+        if self.heldout_every is not None and self.heldout_every < 1:
+            raise ValueError(f"RunSpec: heldout_every must be >= 1 env step, got {self.heldout_every}")
+        if not 1 <= self.heldout_seeds <= 1000:
+            raise ValueError(f"RunSpec: heldout_seeds must be in [1, 1000] (the test seeds), got {self.heldout_seeds}")
 
     @property
     def run_dir(self) -> Path:
@@ -128,6 +138,10 @@ class RunPaths:
     @property
     def result(self) -> Path:
         return self.root / "result.json"
+
+    @property
+    def heldout(self) -> Path:
+        return self.root / "heldout.csv"
 
 
 def is_auvbench(scenario: str) -> bool:
@@ -267,8 +281,10 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
         model = load_checkpoint(cls, checkpoint, env)
         model.set_random_seed(resume_seed(spec.seed, checkpoint.episodes_done))
         episodes_done = checkpoint.episodes_done
+        truncate_curve(paths.heldout, model.num_timesteps)
     else:
         shutil.rmtree(paths.checkpoints, ignore_errors=True)
+        paths.heldout.unlink(missing_ok=True)
         set_random_seed(spec.seed)
         env = make_env(spec, paths.monitor)
         model = cls(policy, env, seed=spec.seed, device="cpu", verbose=0, **kwargs)
@@ -277,10 +293,17 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
     protocol = TrainingProtocol(
         episodes, timesteps, paths.checkpoints, spec.checkpoint_every, episodes_done, on_episode
     )
+    callbacks: list[BaseCallback] = [protocol]
+    if spec.heldout_every is not None:
+        callbacks.append(
+            HeldOutCurve(
+                paths.heldout, spec.scenario, spec.env_kwargs, spec.heldout_every, spec.heldout_seeds, episodes_done
+            )
+        )
     start_steps, start = model.num_timesteps, time.perf_counter()
     remaining = timesteps - model.num_timesteps
     if remaining > 0 and (episodes is None or episodes_done < episodes):
-        model.learn(remaining, callback=protocol, reset_num_timesteps=checkpoint is None)
+        model.learn(remaining, callback=CallbackList(callbacks), reset_num_timesteps=checkpoint is None)
     elapsed = time.perf_counter() - start
     env.close()
     if model.num_timesteps > timesteps:
@@ -385,6 +408,19 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tag", help="suffix of the method folder, for ablation runs (<algo>-<tag>)")
     parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR, help="folder of the <algo>.yml files")
     parser.add_argument("--no-evaluate", action="store_true", help="skip auvbench.evaluate after training")
+    parser.add_argument(
+        "--heldout-every",
+        type=int,
+        metavar="STEPS",
+        help="score the deterministic policy on held-out test seeds every STEPS env steps into heldout.csv "
+        "(random scenarios; default: no curve)",
+    )
+    parser.add_argument(
+        "--heldout-seeds",
+        type=int,
+        default=DEFAULT_SEEDS,
+        help=f"held-out test seeds per evaluation of the curve (default {DEFAULT_SEEDS}, from 10000 on)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -419,6 +455,8 @@ def spec_from_args(args: argparse.Namespace) -> RunSpec:
         tag=args.tag,
         config_dir=args.config_dir,
         evaluate=not args.no_evaluate,
+        heldout_every=args.heldout_every,
+        heldout_seeds=args.heldout_seeds,
     )
 
 
