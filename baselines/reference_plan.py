@@ -12,7 +12,12 @@ The plan (78 runs, every one SPEC §8's protocol: 500 episodes of at most 300 st
    (tag ``oracle``) on the three paper scenarios, seeds 0, 1, 2 (18 runs);
 3. ``random``: the four methods on RandomStatic-v0 and RandomDynamic-v0 with the same 500-episode
    budget (training layouts from the env's training seeds; the evaluator scores them on the first
-   100 held-out test seeds), seeds 0, 1, 2 (24 runs).
+   100 held-out test seeds), seeds 0, 1, 2 (24 runs);
+4. ``main``: the main track, RandomStatic-v1 and RandomDynamic-v1: the four methods and the blind twin of
+   ET-SAC-ERE (``observation="blind"``, tag ``blind``), seeds 0-9, one budget of ``MAIN_TIMESTEPS`` env steps
+   for every method (chosen from the learnability pilot's held-out curve, capped so the stage fits in about
+   12 hours on 2 workers), each run scored on 100 held-out test seeds every ``HELDOUT_EVERY`` env steps
+   (``heldout.csv``, :mod:`baselines.heldout`); seed 0 of all ten method × scenario pairs first (100 runs).
 
 All runs go to one process pool in that order, so no core idles between the stages; every run is
 ``baselines.train.run`` through ``baselines.sweep.sweep``: complete runs are skipped, interrupted ones
@@ -38,6 +43,15 @@ EPISODES = 500
 ABLATIONS: dict[str, dict[str, Any]] = {"plain": {"reward": "plain"}, "oracle": {"observation": "oracle"}}
 """Ablation tag -> env kwargs; both ablate ET-SAC-ERE."""
 ABLATED_METHOD = "et-sac-ere"
+MAIN_SCENARIOS = ("auvbench/RandomStatic-v1", "auvbench/RandomDynamic-v1")
+MAIN_SEEDS = tuple(range(10))
+MAIN_TIMESTEPS = 150_000
+"""Env steps per main-track run, every method the same (docs/reproduction.md says how it was chosen)."""
+HELDOUT_EVERY = 10_000
+"""Env steps between two held-out evaluations of a main-track run."""
+TWINS: dict[str, dict[str, Any]] = {"blind": {"observation": "blind"}}
+"""Control tag -> env kwargs: the blind twin of ET-SAC-ERE (no obstacle field in its observation)."""
+TAGS = {**ABLATIONS, **TWINS}
 DEFAULT_OUT = Path("leaderboard/reference/runs")
 
 
@@ -50,10 +64,13 @@ class PlannedRun:
     scenario: str
     seed: int
     tag: str | None = None
+    episodes: int | None = EPISODES
+    timesteps: int | None = None
+    heldout_every: int | None = None
 
     @property
     def env_kwargs(self) -> dict[str, Any]:
-        return dict(ABLATIONS[self.tag]) if self.tag else {}
+        return dict(TAGS[self.tag]) if self.tag else {}
 
     @property
     def method(self) -> str:
@@ -75,6 +92,13 @@ def plan() -> list[PlannedRun]:
         for s in PAPER_SCENARIOS
     ]
     runs += [PlannedRun("random", a, s, seed) for seed in SEEDS for s in RANDOM_SCENARIOS for a in METHODS]
+    main = [(a, None) for a in METHODS] + [(ABLATED_METHOD, tag) for tag in TWINS]
+    runs += [
+        PlannedRun("main", a, s, seed, tag, episodes=None, timesteps=MAIN_TIMESTEPS, heldout_every=HELDOUT_EVERY)
+        for seed in MAIN_SEEDS
+        for s in MAIN_SCENARIOS
+        for a, tag in main
+    ]
     return runs
 
 
@@ -95,6 +119,16 @@ def sweep_commands(out: Path = DEFAULT_OUT, workers: int = 2) -> list[str]:
             f"{flags} --tag {tag}"
         )
     lines.append(f"python -m baselines.sweep --algos all --scenarios {random} --seeds 0 1 2 {common}")
+    main = (
+        f"--scenarios {' '.join(MAIN_SCENARIOS)} --out {out} --workers {workers} --timesteps {MAIN_TIMESTEPS} "
+        f"--heldout-every {HELDOUT_EVERY}"
+    )
+    for seed in MAIN_SEEDS:
+        lines.append(f"python -m baselines.sweep --algos all {main} --seeds {seed}")
+        for tag, kwargs in TWINS.items():
+            flags = " ".join(f"--env-kwarg {key}='{json.dumps(value)}'" for key, value in kwargs.items())
+            twin = f"--algos {ABLATED_METHOD} {main} --seeds {seed} {flags} --tag {tag}"
+            lines.append(f"python -m baselines.sweep {twin}")
     return lines
 
 
@@ -109,9 +143,11 @@ def run_plan(out: Path, workers: int, runs: Sequence[PlannedRun] | None = None) 
             scenario=r.scenario,
             seed=r.seed,
             out=out,
-            episodes=EPISODES,
+            episodes=r.episodes,
+            timesteps=r.timesteps,
             env_kwargs=r.env_kwargs,
             tag=r.tag,
+            heldout_every=r.heldout_every,
         )
         for r in (plan() if runs is None else runs)
     ]
@@ -121,8 +157,20 @@ def run_plan(out: Path, workers: int, runs: Sequence[PlannedRun] | None = None) 
     return 1 if failed else 0
 
 
+def steps_logged(monitor: Path) -> int:
+    """Env steps of the finished episodes of an SB3 Monitor CSV (the sum of its ``l`` column); 0 if none."""
+    if not monitor.is_file():
+        return 0
+    with monitor.open(encoding="utf-8") as stream:
+        lines = stream.read().splitlines()[1:]
+    if not lines:
+        return 0
+    column = lines[0].split(",").index("l")
+    return sum(int(line.split(",")[column]) for line in lines[1:] if line)
+
+
 def status(out: Path) -> list[dict[str, Any]]:
-    """Per planned run: complete or not, episodes logged so far."""
+    """Per planned run: complete or not, episodes and env steps logged so far."""
     from baselines.train import episodes_logged
 
     rows = []
@@ -134,19 +182,17 @@ def status(out: Path) -> list[dict[str, Any]]:
                 "run": str(folder),
                 "complete": is_run_complete(folder),
                 "episodes": episodes_logged(folder / "monitor.csv"),
+                "timesteps": steps_logged(folder / "monitor.csv"),
+                "budget": f"{r.timesteps} steps" if r.timesteps else f"{r.episodes} episodes",
             }
         )
     return rows
 
 
-def estimate_hours(out: Path, workers: int = 2) -> float | None:
-    """Hours left for the incomplete runs, from the complete runs' ``training.json``: per algorithm the mean
-    steps per episode and steps per second; None before every algorithm has a complete run."""
-    from baselines.train import episodes_logged
-
+def _speeds(out: Path) -> tuple[dict[str, float], dict[str, float]]:
+    """Per algorithm, from the complete runs' ``training.json``: mean env steps per second, mean episode length."""
     speed: dict[str, list[float]] = {}
     length: dict[str, list[float]] = {}
-    seconds = 0.0
     for r in plan():
         record = Path(r.run_dir(out)) / "training.json"
         if is_run_complete(r.run_dir(out)) and record.is_file():
@@ -154,15 +200,41 @@ def estimate_hours(out: Path, workers: int = 2) -> float | None:
             if data.get("steps_per_second"):
                 speed.setdefault(r.algo, []).append(data["steps_per_second"])
                 length.setdefault(r.algo, []).append(data["timesteps"] / data["episodes"])
+    return (
+        {algo: sum(v) / len(v) for algo, v in speed.items()},
+        {algo: sum(v) / len(v) for algo, v in length.items()},
+    )
+
+
+def _steps_left(r: PlannedRun, out: Path, per_episode: float, whole: bool) -> float:
+    from baselines.train import episodes_logged
+
+    monitor = Path(r.run_dir(out)) / "monitor.csv"
+    if r.timesteps is not None:
+        return r.timesteps - (0 if whole else min(steps_logged(monitor), r.timesteps))
+    episodes = r.episodes or EPISODES
+    return (episodes - (0 if whole else episodes_logged(monitor))) * per_episode
+
+
+def cpu_hours(out: Path, stage: str | None = None, left_only: bool = True) -> float | None:
+    """CPU hours of the planned runs (of ``stage``, or all): what is left of the incomplete ones, or with
+    ``left_only=False`` the whole of every run; at each algorithm's mean speed over the complete runs (any
+    stage, one worker each). None before every algorithm needed has a complete run."""
+    speed, length = _speeds(out)
+    seconds = 0.0
     for r in plan():
-        if is_run_complete(r.run_dir(out)):
+        if (stage is not None and r.stage != stage) or (left_only and is_run_complete(r.run_dir(out))):
             continue
         if r.algo not in speed:
             return None
-        left = EPISODES - episodes_logged(Path(r.run_dir(out)) / "monitor.csv")
-        per_episode = sum(length[r.algo]) / len(length[r.algo])
-        seconds += left * per_episode / (sum(speed[r.algo]) / len(speed[r.algo]))
-    return seconds / 3600 / workers
+        seconds += _steps_left(r, out, length[r.algo], whole=not left_only) / speed[r.algo]
+    return seconds / 3600
+
+
+def estimate_hours(out: Path, workers: int = 2) -> float | None:
+    """Wall-clock hours left for the incomplete runs on ``workers`` workers (:func:`cpu_hours` / workers)."""
+    hours = cpu_hours(out)
+    return None if hours is None else hours / workers
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -180,10 +252,15 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     rows = status(args.out)
     for row in rows:
-        state = "complete" if row["complete"] else f"{row['episodes']:>3} episodes"
-        print(f"{row['stage']:<9} {row['run']}: {state}")
+        state = "complete" if row["complete"] else f"{row['episodes']:>4} episodes, {row['timesteps']:>7} steps"
+        print(f"{row['stage']:<9} {row['run']}: {state} (budget {row['budget']})")
     done = sum(row["complete"] for row in rows)
     print(f"{done} of {len(rows)} runs complete")
+    for stage in dict.fromkeys(row["stage"] for row in rows):
+        whole = cpu_hours(args.out, stage, left_only=False)
+        if whole is not None:
+            wall = f"{whole / args.workers:.1f} h on {args.workers} workers"
+            print(f"stage {stage}: about {whole:.1f} CPU hours in all ({wall})")
     hours = estimate_hours(args.out, args.workers)
     if hours is not None:
         print(f"about {hours:.1f} h left with {args.workers} workers at the complete runs' speeds")

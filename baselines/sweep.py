@@ -31,9 +31,11 @@ from baselines.train import run as run_one
 SCENARIO_GROUPS: dict[str, list[str]] = {
     "paper": ["auvbench/SingleObstacle-v0", "auvbench/MultiObstacle-v0", "auvbench/DynamicObstacle-v0"],
     "random": ["auvbench/RandomStatic-v0", "auvbench/RandomDynamic-v0"],
+    "main": ["auvbench/RandomStatic-v1", "auvbench/RandomDynamic-v1"],
 }
 SCENARIO_GROUPS["all"] = SCENARIO_GROUPS["paper"] + SCENARIO_GROUPS["random"]
-"""Names accepted by ``--scenarios`` besides gym ids: the paper's three (Tables 1–3) and the random two."""
+"""Names accepted by ``--scenarios`` besides gym ids: the paper's three (Tables 1–3), the v0 random two, and
+the two v1 random scenarios of the reference results on the main track (``all`` is the first two groups)."""
 
 POLL_SECONDS = 1.0
 
@@ -227,6 +229,8 @@ def specs_from_args(args: argparse.Namespace) -> list[RunSpec]:
             tag=args.tag,
             config_dir=args.config_dir,
             evaluate=not args.no_evaluate,
+            heldout_every=args.heldout_every,
+            heldout_seeds=args.heldout_seeds,
         )
         for scenario in expand(args.scenarios, SCENARIO_GROUPS)
         for algo in algos

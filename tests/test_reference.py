@@ -37,14 +37,25 @@ def repo(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return root
 
 
-def test_plan_puts_seed_0_of_every_paper_pair_first_then_ablation_then_random():
+def test_plan_puts_seed_0_of_every_paper_pair_first_then_ablation_then_random_then_main():
     runs = plan()
-    assert len(runs) == 36 + 18 + 24 and len(set(runs)) == len(runs)
+    assert len(runs) == 36 + 18 + 24 + 100 and len(set(runs)) == len(runs)
     assert {(r.stage, r.seed) for r in runs[:12]} == {("paper", 0)}
     assert len({(r.algo, r.scenario) for r in runs[:12]}) == 12
-    assert [r.stage for r in runs] == sorted((r.stage for r in runs), key=["paper", "ablation", "random"].index)
+    order = ["paper", "ablation", "random", "main"]
+    assert [r.stage for r in runs] == sorted((r.stage for r in runs), key=order.index)
     assert {r.env_kwargs.get("reward") for r in runs if r.tag == "plain"} == {"plain"}
     assert {r.env_kwargs.get("observation") for r in runs if r.tag == "oracle"} == {"oracle"}
+
+
+def test_the_main_stage_is_ten_seeds_of_five_methods_on_two_v1_scenarios_at_one_step_budget():
+    main = [r for r in plan() if r.stage == "main"]
+    assert {r.scenario for r in main} == {"auvbench/RandomStatic-v1", "auvbench/RandomDynamic-v1"}
+    assert {r.method for r in main} == {"et-ppo", "et-sac", "et-sac-per", "et-sac-ere", "et-sac-ere-blind"}
+    assert {r.seed for r in main} == set(range(10))
+    assert {(r.episodes, r.timesteps, r.heldout_every) for r in main} == {(None, 150_000, 10_000)}
+    assert {r.seed for r in main[:10]} == {0}  # seed 0 of every pair first
+    assert next(r.env_kwargs for r in main if r.tag == "blind") == {"observation": "blind"}
 
 
 def test_sweep_commands_train_exactly_the_planned_runs():
@@ -55,8 +66,14 @@ def test_sweep_commands_train_exactly_the_planned_runs():
     for line in sweep_commands():
         args = build_parser().parse_args(shlex.split(line)[3:])
         specs += specs_from_args(args)
-    got = {(s.algo, s.scenario, s.seed, s.tag, json.dumps(s.env_kwargs), s.episodes) for s in specs}
-    want = {(r.algo, r.scenario, r.seed, r.tag, json.dumps(r.env_kwargs), 500) for r in plan()}
+    got = {
+        (s.algo, s.scenario, s.seed, s.tag, json.dumps(s.env_kwargs), s.episodes, s.timesteps, s.heldout_every)
+        for s in specs
+    }
+    want = {
+        (r.algo, r.scenario, r.seed, r.tag, json.dumps(r.env_kwargs), r.episodes, r.timesteps, r.heldout_every)
+        for r in plan()
+    }
     assert got == want
 
 
@@ -144,7 +161,7 @@ def test_report_from_real_runs(repo):
     path = report.write_report(repo)
     text = path.read_text()
     assert "| ET-PPO | 2 (2 episodes) | " in text and "| 1 of 3 |" in text and "| 2.1888 |" in text
-    assert "2 of 78 planned runs are complete." in text
+    assert "2 of 178 planned runs are complete." in text
     assert "- SingleObstacle-v0/et-ppo: seed 2" in text and "run_reference.sh" in text
     assert "CPU hours" in text and "| ET-PPO | 2 |" in text
     for link in [line for line in text.splitlines() if line.startswith("![")]:
