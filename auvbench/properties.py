@@ -1,4 +1,4 @@
-"""The task properties a v1 random scenario must have, measured on its held-out layouts (SPEC §5).
+"""The task properties a random scenario of v1 or later must have, measured on its held-out layouts (SPEC §5).
 
 For a scenario and a set of test seeds (default: all 1,000):
 
@@ -102,12 +102,16 @@ def meets_limits(measured: dict[str, Any]) -> dict[str, bool]:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         prog="python -m auvbench.properties",
-        description="Measure the v1 task properties (blind route, privileged controller, straight line, "
+        description="Measure the main-track task properties (blind route, privileged controller, straight line, "
         "detection) on held-out seeds.",
     )
     parser.add_argument("--scenario", action="append", help="scenario id (repeatable; default: the main track)")
     parser.add_argument("--test-seeds", type=int, default=len(TEST_SEEDS), help="held-out seeds 10000.. (1000)")
-    parser.add_argument("--out", type=Path, help="write the measurements to this JSON file")
+    parser.add_argument(
+        "--out",
+        type=Path,
+        help="write the measurements to this JSON file (the other scenarios it holds are kept)",
+    )
     args = parser.parse_args(argv)
     if not 1 <= args.test_seeds <= len(TEST_SEEDS):
         parser.error(f"--test-seeds must be in [1, {len(TEST_SEEDS)}], got {args.test_seeds}")
@@ -117,7 +121,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         results[get(scenario).versioned_name] = measured
         print(json.dumps({**measured, "meets": meets_limits(measured)}))
     if args.out is not None:
-        write_atomic(args.out, json.dumps(results, indent=2) + "\n")
+        kept = json.loads(args.out.read_text(encoding="utf-8")) if args.out.is_file() else {}
+        write_atomic(args.out, json.dumps(dict(sorted({**kept, **results}.items())), indent=2) + "\n")
     return 0
 
 

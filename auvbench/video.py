@@ -1,7 +1,7 @@
 """An episode of the privileged controller as an animated GIF: ``python -m auvbench.video``.
 
     python -m auvbench.video                                     # DynamicObstacle-v0 -> episode.gif
-    python -m auvbench.video --scenario auvbench/RandomDynamic-v1 --seed 10000 --out v1.gif
+    python -m auvbench.video --scenario auvbench/RandomDynamic-v2 --seed 10000 --out v2.gif
 
 The frames are the env's own ``rgb_array`` frames (numpy, about a millisecond each); writing the GIF needs Pillow
 (the ``video`` extra). The README's animation is ``docs/figures/episode.gif``, made by the first command with

@@ -31,11 +31,11 @@ from baselines.train import run as run_one
 SCENARIO_GROUPS: dict[str, list[str]] = {
     "paper": ["auvbench/SingleObstacle-v0", "auvbench/MultiObstacle-v0", "auvbench/DynamicObstacle-v0"],
     "random": ["auvbench/RandomStatic-v0", "auvbench/RandomDynamic-v0"],
-    "main": ["auvbench/RandomStatic-v1", "auvbench/RandomDynamic-v1"],
+    "main": ["auvbench/RandomStatic-v2", "auvbench/RandomDynamic-v2"],
 }
 SCENARIO_GROUPS["all"] = SCENARIO_GROUPS["paper"] + SCENARIO_GROUPS["random"]
 """Names accepted by ``--scenarios`` besides gym ids: the paper's three (Tables 1–3), the v0 random two, and
-the two v1 random scenarios of the reference results on the main track (``all`` is the first two groups)."""
+the two random scenarios of the reference results on the main track (``all`` is the first two groups)."""
 
 POLL_SECONDS = 1.0
 

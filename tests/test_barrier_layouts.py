@@ -1,4 +1,4 @@
-"""The v1 random scenarios: barrier layouts, their generator, and the task properties of SPEC §5."""
+"""The v1 and v2 random scenarios: barrier layouts, their generator, and the task properties of SPEC §5."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ from auvbench.blind import ROUTES, follow, select_route
 from auvbench.properties import LIMITS, controller_episodes, straight_collisions
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, VERSION_HISTORY, get, names
 from auvbench.scenarios import barrier_layouts as bl
-from auvbench.scenarios.registry import MAIN_TRACK
+from auvbench.scenarios.registry import MAIN_TRACK, V1_RANDOM
 
 CONFIGS = {name: get(name).random for name in MAIN_TRACK}
 SAMPLE = np.arange(0, 11_000, 7)  # 1,572 seeds across the training and test ranges
@@ -30,7 +30,7 @@ def test_splitmix64_matches_its_published_first_output():
 
 
 def test_a_layout_is_a_pure_function_of_its_seed():
-    config = CONFIGS["RandomDynamic-v1"]
+    config = CONFIGS["RandomDynamic-v2"]
     assert bl.generate(config, "RandomDynamic", 10_007) == bl.generate(config, "RandomDynamic", 10_007)
     assert bl.generate(config, "RandomDynamic", 10_007) != bl.generate(config, "RandomDynamic", 10_008)
     obstacles, scalars = bl.draw_arrays(config, [3, 10_007, 3])
@@ -102,7 +102,7 @@ def _wall_x(walls, b, config):
 
 
 def test_movers_patrol_inside_the_arena_between_the_walls():
-    config = CONFIGS["RandomDynamic-v1"]
+    config = CONFIGS["RandomDynamic-v2"]
     obstacles, scalars = bl.draw_arrays(config, SAMPLE)
     for rows, row_scalars in zip(obstacles, scalars):
         spec = bl.spec_from_arrays(config, "RandomDynamic", rows, row_scalars)
@@ -118,21 +118,38 @@ def test_movers_patrol_inside_the_arena_between_the_walls():
         assert clearance > 0
 
 
-def test_both_versions_are_registered_and_a_bare_name_is_the_newest():
+def test_every_version_is_registered_and_a_bare_name_is_the_newest():
     for name in ("RandomStatic", "RandomDynamic", "RandomStaticHard", "RandomDynamicHard"):
-        assert f"{name}-v0" in names() and f"{name}-v1" in names()
-        assert get(name).version == 1
+        assert {f"{name}-v0", f"{name}-v1", f"{name}-v2"} <= set(names())
+        assert get(name).version == 2
         assert get(f"{name}-v0").version == 0
         assert get(f"{name}-v0").random is not get(f"{name}-v1").random
         assert "v0 stays registered" in VERSION_HISTORY[f"{name}-v1"][0]
+        assert VERSION_HISTORY[f"{name}-v2"][0] == VERSION_HISTORY[f"{name}-v1"][0]
+        assert "v1 stays registered and frozen" in VERSION_HISTORY[f"{name}-v2"][1]
+        assert gym.spec(f"auvbench/{name}-v2").max_episode_steps == 400
         assert gym.spec(f"auvbench/{name}-v1").max_episode_steps == 400
         assert gym.spec(f"auvbench/{name}-v0").max_episode_steps == 300
-    with pytest.raises(KeyError, match="unknown scenario 'RandomStatic-v2'"):
-        get("RandomStatic-v2")
+        assert (get(f"{name}-v1").track, get(f"{name}-v2").track) == ("v1-random", "main")
+    with pytest.raises(KeyError, match="unknown scenario 'RandomStatic-v3'"):
+        get("RandomStatic-v3")
 
 
-def test_v1_layouts_randomise_start_heading_and_target():
-    layouts = [get("RandomStatic-v1").layout(seed) for seed in TEST_SEEDS[:200]]
+@pytest.mark.parametrize("name", MAIN_TRACK)
+def test_v2_layouts_are_v1_layouts_seen_farther_with_a_larger_target(name):
+    """v2 changes the sensor range (25 -> 40 m), the target radius (1 -> 3 m) and the default slots (4 -> 10);
+    walls, gaps, plugs, movers, start and target are v1's, seed for seed."""
+    v1, v2 = get(name.replace("-v2", "-v1")), get(name)
+    for seed in (0, 17, 10_000, 10_999):
+        old, new = v1.layout(seed), v2.layout(seed)
+        assert new.obstacles == old.obstacles and new.start == old.start and new.target == old.target
+        assert (old.sensor_range, new.sensor_range) == (25.0, 40.0)
+        assert (old.target_radius, new.target_radius) == (1.0, 3.0)
+    assert (v1.observation_slots, v2.observation_slots) == (4, 10)
+
+
+def test_the_layouts_randomise_start_heading_and_target():
+    layouts = [get("RandomStatic-v2").layout(seed) for seed in TEST_SEEDS[:200]]
     for values in (
         [layout.start[1] for layout in layouts],
         [layout.start[2] for layout in layouts],
@@ -144,8 +161,8 @@ def test_v1_layouts_randomise_start_heading_and_target():
 
 def test_blind_observation_zeroes_every_obstacle_field_and_keeps_the_header():
     with (
-        gym.make("auvbench/RandomStatic-v1") as sighted,
-        gym.make("auvbench/RandomStatic-v1", observation="blind") as blind,
+        gym.make("auvbench/RandomStatic-v2") as sighted,
+        gym.make("auvbench/RandomStatic-v2", observation="blind") as blind,
     ):
         seen, _ = sighted.reset(seed=10_003)
         hidden, _ = blind.reset(seed=10_003)
@@ -161,17 +178,18 @@ def test_blind_observation_zeroes_every_obstacle_field_and_keeps_the_header():
             if done:
                 break
         assert detected_any  # the sighted twin did see something the blind one did not
-    vector = gym.make_vec("auvbench/RandomStatic-v1", num_envs=3, observation="blind")
+    vector = gym.make_vec("auvbench/RandomStatic-v2", num_envs=3, observation="blind")
     observations, _ = vector.reset(seed=10_003)
     assert not observations[:, 4:].any()
     observations, *_ = vector.step(np.zeros((3, 1)))
     assert not observations[:, 4:].any() and observations[:, :4].any()
 
 
-def test_v1_default_observation_has_four_slots():
+def test_default_slots_are_four_on_v1_and_ten_on_v2():
+    assert gym.make("auvbench/RandomStatic-v2").observation_space.shape == (24,)
     assert gym.make("auvbench/RandomStatic-v1").observation_space.shape == (12,)
     assert gym.make("auvbench/RandomStatic-v0").observation_space.shape == (6,)
-    assert gym.make("auvbench/RandomStatic-v1", obstacle_slots=1).observation_space.shape == (6,)
+    assert gym.make("auvbench/RandomStatic-v2", obstacle_slots=1).observation_space.shape == (6,)
 
 
 def test_the_blind_family_is_large_and_follows_its_routes():
@@ -199,34 +217,35 @@ def test_the_best_blind_route_fails_and_the_privileged_controller_succeeds(name)
     assert episodes["detected"][episodes["success"]].mean() >= LIMITS["detection"]
 
 
-def test_the_committed_measurements_cover_the_main_track_and_meet_every_bound():
+def test_the_committed_measurements_cover_v1_and_the_main_track_and_meet_every_bound():
     """docs/scenario_properties.json (``python -m auvbench.properties``, all 1,000 held-out seeds) feeds the
-    README's scenario table: it must cover every main-track id and meet SPEC §5's bounds."""
+    README's scenario table: it must cover every v1 and main-track id and meet SPEC §5's bounds."""
     import json
 
     from auvbench.properties import meets_limits
     from auvbench.scenarios.table import PROPERTIES_FILE
 
     measured = json.loads(PROPERTIES_FILE.read_text())
-    assert set(measured) == set(MAIN_TRACK)
+    assert set(measured) == set(MAIN_TRACK) | set(V1_RANDOM)
     for name, result in measured.items():
         assert result["n_test_seeds"] == len(TEST_SEEDS) and result["test_seeds"] == [10_000, 10_999]
         assert result["blind_route"]["family_size"] == len(ROUTES)
         assert all(meets_limits(result).values()), (name, meets_limits(result))
 
 
-def test_v1_penalises_ending_early_more_than_the_paper():
+def test_the_barrier_scenarios_penalise_ending_early_more_than_the_paper():
     """A v1 route takes about 270 steps: with the paper's -20 a crash at the first wall paid as well as reaching
     the target, so v1 defaults to -100 for a collision or leaving the arena; reward_coefficients overrides it."""
-    v1 = gym.make("auvbench/RandomStatic-v1").unwrapped.reward_config
+    assert gym.make("auvbench/RandomStatic-v1").unwrapped.reward_config.collision_penalty == -100.0
+    v1 = gym.make("auvbench/RandomStatic-v2").unwrapped.reward_config
     assert (v1.collision_penalty, v1.out_of_bounds_penalty) == (-100.0, -100.0)
     assert (v1.unsafe_penalty, v1.success_bonus, v1.k_t) == (-5.0, 15.0, 0.5)  # the rest is the paper's
     paper = gym.make("auvbench/SingleObstacle-v0").unwrapped.reward_config
     assert (paper.collision_penalty, paper.out_of_bounds_penalty) == (-20.0, -20.0)
-    overridden = gym.make("auvbench/RandomStatic-v1", reward_coefficients={"collision_penalty": -20.0})
+    overridden = gym.make("auvbench/RandomStatic-v2", reward_coefficients={"collision_penalty": -20.0})
     assert overridden.unwrapped.reward_config.collision_penalty == -20.0
     assert overridden.unwrapped.reward_config.out_of_bounds_penalty == -100.0
-    with gym.make("auvbench/RandomStatic-v1") as env:
+    with gym.make("auvbench/RandomStatic-v2") as env:
         env.reset(seed=10_000)
         for _ in range(400):
             _, _, terminated, truncated, info = env.step(np.zeros(1, np.float32))
@@ -239,9 +258,9 @@ def test_v1_penalises_ending_early_more_than_the_paper():
 def test_the_blind_cli_names_the_route_and_both_rates(capsys):
     from auvbench.blind import main
 
-    assert main(["--scenario", "auvbench/RandomStatic-v1", "--train-seeds", "20", "--test-seeds", "20"]) == 0
+    assert main(["--scenario", "auvbench/RandomStatic-v2", "--train-seeds", "20", "--test-seeds", "20"]) == 0
     line = capsys.readouterr().out.strip().splitlines()[-1]
-    assert line.startswith("auvbench/RandomStatic-v1: best blind route '") and "of 61:" in line
+    assert line.startswith("auvbench/RandomStatic-v2: best blind route '") and "of 61:" in line
     assert "on 20 training seeds" in line and "on 20 held-out seeds" in line
     with pytest.raises(SystemExit):
         main(["--scenario", "auvbench/SingleObstacle-v0"])
@@ -254,8 +273,10 @@ def test_the_properties_cli_writes_its_measurements(tmp_path):
     from auvbench.properties import main
 
     out = tmp_path / "properties.json"
-    assert main(["--scenario", "auvbench/RandomStatic-v1", "--test-seeds", "5", "--out", str(out)]) == 0
-    measured = json.loads(out.read_text())["RandomStatic-v1"]
+    out.write_text(json.dumps({"RandomStatic-v1": {"kept": True}}))  # what the file held is kept
+    assert main(["--scenario", "auvbench/RandomStatic-v2", "--test-seeds", "5", "--out", str(out)]) == 0
+    assert json.loads(out.read_text())["RandomStatic-v1"] == {"kept": True}
+    measured = json.loads(out.read_text())["RandomStatic-v2"]
     assert measured["n_test_seeds"] == 5 and measured["test_seeds"] == [10_000, 10_004]
     assert measured["straight_collides"] == 1.0 and 0.0 <= measured["controller"] <= 1.0
     assert measured["blind_route"]["family_size"] == len(ROUTES)

@@ -2,10 +2,12 @@
 
 Every registered scenario version belongs to one track (``Scenario.track``):
 
-* ``main``: the v1 random scenarios, where a route that never reads an obstacle fails. Each shows two
+* ``main``: the newest random scenarios (v2), where a route that never reads an obstacle fails. Each shows two
   reference lines measured on its 1,000 held-out layouts by ``python -m auvbench.properties``
   (``docs/scenario_properties.json``): the best blind route's success and the privileged controller's.
 * ``paper``: the paper's fixed layouts, the reproduction track: a memorised route solves them.
+* ``v1-random``: v2's layouts with a shorter sensor range, fewer slots and a 1 m target, frozen: their default
+  observation cannot show a wall's gap in time.
 * ``v0-random``: the first random scenarios, frozen: a fixed detour solves most of their layouts.
 
 The README table and the page show the tracks in this order, with what their numbers can and cannot show.
@@ -34,7 +36,7 @@ class Track:
 TRACKS = (
     Track(
         "main",
-        "Main track: the v1 random scenarios",
+        "Main track: the v2 random scenarios",
         "Random start, heading and target; three walls with one gap each at a random place. A route that never "
         "reads an obstacle fails here, so success measures avoidance. Reference lines: the best of the blind "
         "routes (chosen on training seeds) and the privileged scripted controller, on the 1,000 held-out layouts.",
@@ -44,6 +46,13 @@ TRACKS = (
         "Paper reproduction track",
         "The paper's fixed layouts (Tables 1-3). A memorised route solves them: these numbers reproduce the paper; "
         "they do not rank avoidance.",
+    ),
+    Track(
+        "v1-random",
+        "v1 random scenarios (frozen)",
+        "The main track's layouts seen with a 25 m sensor and 4 obstacle slots, and a 1 m target. From 20 m before "
+        "a wall the default observation shows the gap's two flanking obstacles on only 41-60% of the walls, so a "
+        "reactive policy cannot tell where to turn; v2 fixes the observation. Kept registered, without entries.",
     ),
     Track(
         "v0-random",

@@ -81,6 +81,7 @@ class BarrierLayoutConfig:
     start_heading: tuple[float, float] = (-math.pi / 4, math.pi / 4)
     target_x: tuple[float, float] = (178.0, 188.0)
     target_y: tuple[float, float] = (-20.0, 20.0)
+    target_radius: float = 1.0  # phi_t: success within this distance of the target centre (the paper's 1 m)
     n_barriers: int = 3
     first_barrier_x: tuple[float, float] = (44.0, 50.0)
     barrier_spacing: tuple[float, float] = (44.0, 48.0)
@@ -405,6 +406,7 @@ def spec_from_arrays(
         obstacles=tuple(items),
         start=(float(scalars[0]), float(scalars[1]), float(scalars[2])),
         target=(float(scalars[3]), float(scalars[4])),
+        target_radius=config.target_radius,
         arena=Arena(x_min, x_max, y_min, y_max),
         sensor_range=config.sensor_range,
         collision_margin=COLLISION_MARGIN,

@@ -6,7 +6,7 @@ in :data:`VERSION_HISTORY`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from auvbench.scenarios import barrier_layouts, random_layouts
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig
@@ -27,7 +27,7 @@ class Scenario:
     fixed: ScenarioSpec | None = None
     random: RandomLayoutConfig | BarrierLayoutConfig | None = None
     observation_slots: int = 1  # the et observation's default obstacle_slots (the paper's is 1)
-    track: str = "paper"  # the leaderboard track: "paper" (reproduction), "v0-random" (frozen) or "main"
+    track: str = "paper"  # leaderboard track: "main", "paper" (reproduction), "v1-random" or "v0-random" (frozen)
     reward_defaults: tuple[tuple[str, float], ...] = ()  # RewardConfig fields this scenario sets by default
 
     def __post_init__(self) -> None:
@@ -123,20 +123,20 @@ _SCENARIOS = (
     Scenario(
         "RandomStatic",
         1,
-        "Random start, heading and target; two walls across a 60 m channel, one gap each at a random place.",
+        "Random start, heading and target; three walls across a 64 m channel, one gap each at a random place.",
         random=_BARRIER_STATIC,
         observation_slots=_V1_SLOTS,
-        track="main",
+        track="v1-random",
         reward_defaults=_V1_REWARD,
     ),
     Scenario(
         "RandomDynamic",
         1,
-        "RandomStatic-v1 with an obstacle patrolling across the channel between the walls at 0.4-0.8 m/s, "
-        "timed to cross the gap-to-gap line when the vehicle gets there.",
+        "RandomStatic-v1 with an obstacle patrolling across the channel between the first two walls at "
+        "0.3-0.5 m/s, timed to cross the gap-to-gap line when the vehicle gets there.",
         random=_BARRIER_DYNAMIC,
         observation_slots=_V1_SLOTS,
-        track="main",
+        track="v1-random",
         reward_defaults=_V1_REWARD,
     ),
     Scenario(
@@ -145,7 +145,7 @@ _SCENARIOS = (
         "RandomStatic-v1 with the perturbations of RandomStaticHard-v0.",
         random=BarrierLayoutConfig(**_BARRIER_HARD),
         observation_slots=_V1_SLOTS,
-        track="main",
+        track="v1-random",
         reward_defaults=_V1_REWARD,
     ),
     Scenario(
@@ -154,10 +154,36 @@ _SCENARIOS = (
         "RandomDynamic-v1 with the perturbations of RandomStaticHard-v0.",
         random=BarrierLayoutConfig(n_movers=1, **_BARRIER_HARD),
         observation_slots=_V1_SLOTS,
-        track="main",
+        track="v1-random",
         reward_defaults=_V1_REWARD,
     ),
 )
+
+# v2 of the main track: the same walls, seen farther and by more slots, and a target that takes a turn, not aim.
+# The learnability pilot of v1 (leaderboard/reference/pilot/) found a sighted ET-SAC-ERE no better than its blind
+# twin: from 20 m before a wall, the gap's two flanking obstacles were both among the 4 nearest detected ones within
+# 25 m on only 60%, 43% and 41% of the three walls (test seeds 10000-10199, vehicle at the previous gap's y), so a
+# reactive policy could not see where to turn; with 40 m and 10 slots they are on 100%, 96% and 100%
+# (leaderboard/reference/pilot/gap_visibility.py). And 32 of the 42 pilot episodes that got past the last wall then
+# missed the 1 m target circle, 18 of them by less than 3 m (target_misses.py there): homing precision with a 17 m
+# turning radius, not avoidance. The layouts (walls, gaps, plugs, movers) are v1's, seed for seed.
+_V2_LAYOUT = {"sensor_range": 40.0, "target_radius": 3.0}
+_V2_SLOTS = 10
+
+
+def _v2(v1: Scenario) -> Scenario:
+    assert isinstance(v1.random, BarrierLayoutConfig)
+    return replace(
+        v1,
+        version=2,
+        description=v1.description.replace("-v1", "-v2"),
+        random=replace(v1.random, **_V2_LAYOUT),
+        observation_slots=_V2_SLOTS,
+        track="main",
+    )
+
+
+_SCENARIOS = _SCENARIOS + tuple(_v2(s) for s in _SCENARIOS if s.version == 1)
 
 _BY_VERSIONED_NAME = {s.versioned_name: s for s in _SCENARIOS}
 _LATEST = {s.name: s for s in sorted(_SCENARIOS, key=lambda s: s.version)}
@@ -168,15 +194,23 @@ _V1_WHY = (
     "held-out layouts; v1 randomises start, heading and target and blocks the channel with walls whose gaps "
     "lie at random places, so the route has to be found by sensing. v0 stays registered and frozen."
 )
-VERSION_HISTORY: dict[str, list[str]] = {
-    s.versioned_name: ["v0: initial release (auvbench 0.1.0)."] if s.version == 0 else [_V1_WHY] for s in _SCENARIOS
-}
+_V2_WHY = (
+    "v2 (auvbench 0.3.0): v1's layouts, seed for seed, with a sensor range of 40 m (was 25 m), 10 obstacle slots "
+    "(was 4) and a 3 m target radius (was 1 m). v1's default observation could not show a wall's gap early enough "
+    "to turn to it (from 20 m before a wall both obstacles flanking the gap were among the 4 nearest detected "
+    "ones on only 41-60% of the walls), and 32 of the 42 pilot episodes that got past the last wall then missed the "
+    "1 m target circle, a test of homing precision rather than avoidance. v1 stays registered and frozen."
+)
+_WHY = {0: ["v0: initial release (auvbench 0.1.0)."], 1: [_V1_WHY], 2: [_V1_WHY, _V2_WHY]}
+VERSION_HISTORY: dict[str, list[str]] = {s.versioned_name: _WHY[s.version] for s in _SCENARIOS}
 """Per versioned name, what each version changed."""
 
 PAPER_SCENARIOS = ("SingleObstacle-v0", "MultiObstacle-v0", "DynamicObstacle-v0")
 RANDOM_SCENARIOS = ("RandomStatic-v0", "RandomDynamic-v0")
-MAIN_TRACK = ("RandomStatic-v1", "RandomDynamic-v1", "RandomStaticHard-v1", "RandomDynamicHard-v1")
-"""The leaderboard's main track: the v1 random scenarios, which a blind route cannot solve."""
+MAIN_TRACK = ("RandomStatic-v2", "RandomDynamic-v2", "RandomStaticHard-v2", "RandomDynamicHard-v2")
+"""The leaderboard's main track: the newest random scenarios, which a blind route cannot solve."""
+V1_RANDOM = ("RandomStatic-v1", "RandomDynamic-v1", "RandomStaticHard-v1", "RandomDynamicHard-v1")
+"""The v1 random scenarios, frozen: their default observation cannot show a wall's gap in time."""
 
 
 def names() -> list[str]:

@@ -17,7 +17,7 @@ from typing import Any
 from auvbench.scenarios.registry import get, names
 
 PROPERTIES_FILE = Path(__file__).resolve().parents[2] / "docs" / "scenario_properties.json"
-TRACKS = {"main": "main", "paper": "paper", "v0-random": "v0 (frozen)"}
+TRACKS = {"main": "main", "paper": "paper", "v1-random": "v1 (frozen)", "v0-random": "v0 (frozen)"}
 
 
 def _properties() -> dict[str, Any]:
@@ -28,9 +28,9 @@ def scenario_table() -> str:
     """A Markdown table of every registered scenario."""
     properties = _properties()
     lines = [
-        "| id | track | obstacles | moving | sensor range (m) | perturbations | best blind route | privileged "
-        "controller | detected | description |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| id | track | obstacles | moving | sensor range (m) | slots | target radius (m) | perturbations | best blind "
+        "route | privileged controller | detected | description |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for versioned_name in names():
         scenario = get(versioned_name)
@@ -39,6 +39,7 @@ def scenario_table() -> str:
             count = str(len(layout.obstacles))
             moving = str(sum(o.is_moving for o in layout.obstacles))
             sensor_range = f"{layout.sensor_range:g}"
+            target_radius = f"{layout.target_radius:g}"
             perturbed = "none"
         else:
             config = scenario.random
@@ -48,6 +49,7 @@ def scenario_table() -> str:
             else:
                 moving = str(config.n_movers)
             sensor_range = f"{config.sensor_range:g}"
+            target_radius = f"{scenario.layout(0).target_radius:g}"
             perturbed = "yes" if config.action_delay or config.range_noise_std or config.current_speed[1] else "none"
         measured = properties.get(versioned_name)
         if measured is None:
@@ -57,7 +59,8 @@ def scenario_table() -> str:
             controller = f"{measured['controller']:.1%}"
             detected = f"{measured['detection']:.1%}"
         lines.append(
-            f"| `{scenario.gym_id}` | {TRACKS[scenario.track]} | {count} | {moving} | {sensor_range} | {perturbed} "
+            f"| `{scenario.gym_id}` | {TRACKS[scenario.track]} | {count} | {moving} | {sensor_range} "
+            f"| {scenario.observation_slots} | {target_radius} | {perturbed} "
             f"| {blind} | {controller} | {detected} | {scenario.description} |"
         )
     return "\n".join(lines)

@@ -21,15 +21,15 @@ from auvbench.evaluate.summary import (
 from auvbench.scenarios import names
 
 PAPER = ["auvbench/SingleObstacle-v0", "auvbench/MultiObstacle-v0", "auvbench/DynamicObstacle-v0"]
-V1 = ["auvbench/RandomStatic-v1", "auvbench/RandomDynamic-v1", "auvbench/RandomStaticHard-v1",
-      "auvbench/RandomDynamicHard-v1"]  # fmt: skip
+MAIN = ["auvbench/RandomStatic-v2", "auvbench/RandomDynamic-v2", "auvbench/RandomStaticHard-v2",
+        "auvbench/RandomDynamicHard-v2"]  # fmt: skip
 
 
 @pytest.fixture(scope="module")
-def v1_agent(tmp_path_factory: pytest.TempPathFactory):
-    """A PPO agent of the v1 family (4 obstacle slots, observation dim 12)."""
-    path = tmp_path_factory.mktemp("v1") / "v1.zip"
-    return train_agent("ppo", {"net_arch": [16]}, path, steps=64, env=gym.make("auvbench/RandomStatic-v1"))
+def main_agent(tmp_path_factory: pytest.TempPathFactory):
+    """A PPO agent of the main-track family (v2: 10 obstacle slots, observation dim 24)."""
+    path = tmp_path_factory.mktemp("main") / "main.zip"
+    return train_agent("ppo", {"net_arch": [16]}, path, steps=64, env=gym.make("auvbench/RandomStatic-v2"))
 
 
 def table_rows(text: str) -> dict[str, list[str]]:
@@ -41,20 +41,20 @@ def table_rows(text: str) -> dict[str, list[str]]:
 
 def test_current_scenarios_are_the_newest_version_of_each_name() -> None:
     current = [s.gym_id for s in current_scenarios()]
-    assert current == PAPER + V1
+    assert current == PAPER + MAIN
     bases = {name.rpartition("-v")[0] for name in names()}
     assert len(current) == len(bases)
 
 
-def test_a_paper_agent_fits_the_paper_scenarios_and_a_v1_agent_the_v1_ones(agent_zips, v1_agent) -> None:
+def test_a_paper_agent_fits_the_paper_scenarios_and_a_main_track_agent_the_main_track(agent_zips, main_agent) -> None:
     assert [s.gym_id for s in fitting_scenarios([agent_zips["sac_64x64"]])] == PAPER
-    assert [s.gym_id for s in fitting_scenarios([v1_agent])] == V1
-    # env kwargs apply to every scenario: with one slot everywhere, the paper agent fits the v1 family too
-    assert [s.gym_id for s in fitting_scenarios([agent_zips["sac_64x64"]], {"obstacle_slots": 1})] == PAPER + V1
+    assert [s.gym_id for s in fitting_scenarios([main_agent])] == MAIN
+    # env kwargs apply to every scenario: with one slot everywhere, the paper agent fits the main-track family too
+    assert [s.gym_id for s in fitting_scenarios([agent_zips["sac_64x64"]], {"obstacle_slots": 1})] == PAPER + MAIN
     with pytest.raises(ValueError, match="no current scenario has the agents' observation shape"):
         fitting_scenarios([agent_zips["sac_64x64"]], {"obstacle_slots": 3})
     with pytest.raises(ValueError, match="different observation/action shapes"):
-        fitting_scenarios([agent_zips["sac_64x64"], v1_agent])
+        fitting_scenarios([agent_zips["sac_64x64"], main_agent])
 
 
 def test_no_scenario_prints_one_row_per_fitting_scenario_and_no_json(agent_zips, capsys) -> None:
@@ -68,14 +68,14 @@ def test_no_scenario_prints_one_row_per_fitting_scenario_and_no_json(agent_zips,
     assert "{" not in out
 
 
-def test_v1_agent_summary_and_json_out(v1_agent, tmp_path, capsys) -> None:
+def test_main_agent_summary_and_json_out(main_agent, tmp_path, capsys) -> None:
     out = tmp_path / "summary.json"
-    assert main([str(v1_agent), "--episodes", "3", "--no-progress", "--out", str(out)]) == 0
+    assert main([str(main_agent), "--episodes", "3", "--no-progress", "--out", str(out)]) == 0
     rows = table_rows(capsys.readouterr().out)
-    assert list(rows) == V1 and all(cells[-1] == "3" for cells in rows.values())
+    assert list(rows) == MAIN and all(cells[-1] == "3" for cells in rows.values())
     document = json.loads(out.read_text())
-    assert [row["scenario"] for row in document["summary"]] == V1
-    assert sorted(document["results"]) == sorted(V1)
+    assert [row["scenario"] for row in document["summary"]] == MAIN
+    assert sorted(document["results"]) == sorted(MAIN)
     for row in document["summary"]:
         result = document["results"][row["scenario"]]
         assert row["success"] == result["per_agent"][0]["final_success"]

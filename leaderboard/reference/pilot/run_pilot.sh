@@ -1,18 +1,31 @@
 #!/usr/bin/env bash
-# The learnability pilot of RandomStatic-v1: ET-SAC-ERE and its blind twin (observation="blind"), 2 training seeds
-# each, 150,000 env steps per run, then scored on the first 100 held-out seeds (leaderboard/reference/pilot/score.sh).
-# The first pilot (paper-reward/, seed 0, run before v1 set collision and out-of-bounds penalties of -100) learned to
-# crash at the first wall: both twins 0.00.
-# Resumable: a finished run is skipped, an interrupted one resumes from its checkpoint. Two workers.
+# The learnability pilots: ET-SAC-ERE and its blind twin (observation="blind"), 2 training seeds each,
+# 150,000 env steps per run, then scored on the first 100 held-out seeds (leaderboard/reference/pilot/score.sh).
+#   runs/  RandomStatic-v1 (the first pilot, which led to v2; paper-reward/ holds an earlier seed-0 pair trained
+#          before v1 set collision and out-of-bounds penalties of -100: both twins learned to crash at wall 1);
+#   v2/    RandomStatic-v2, with the held-out curve (100 test seeds every 10,000 env steps, heldout.csv).
+# Resumable: a finished run is skipped, an interrupted one resumes from its checkpoint. Four workers per pilot
+# (two sighted, two blind) on however many cores there are.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
-out=leaderboard/reference/pilot/runs
-run() {  # seed, then "et" or "blind"
-    local extra=()
-    if [ "$2" = blind ]; then extra=(--tag blind --env-kwarg 'observation="blind"'); fi
-    OMP_NUM_THREADS=1 python -m baselines.train --algo et-sac-ere --scenario auvbench/RandomStatic-v1 --seed "$1" \
+pilot=leaderboard/reference/pilot
+run() {  # scenario, out, seed, "et" or "blind", extra options...
+    local scenario=$1 out=$2 seed=$3 kind=$4
+    shift 4
+    local extra=("$@")
+    if [ "$kind" = blind ]; then extra+=(--tag blind --env-kwarg 'observation="blind"'); fi
+    OMP_NUM_THREADS=1 python -m baselines.train --algo et-sac-ere --scenario "auvbench/$scenario" --seed "$seed" \
         --out "$out" --timesteps 150000 --checkpoint-every 50 --no-evaluate "${extra[@]}"
 }
-(run 0 et && run 1 et) > "$out.et.log" 2>&1 &
-(run 0 blind && run 1 blind) > "$out.blind.log" 2>&1 &
+for seed in 0 1; do
+    for kind in et blind; do
+        run RandomStatic-v1 "$pilot/runs" "$seed" "$kind" > "$pilot/runs.$kind$seed.log" 2>&1 &
+    done
+done
+wait
+for seed in 0 1; do
+    for kind in et blind; do
+        run RandomStatic-v2 "$pilot/v2" "$seed" "$kind" --heldout-every 10000 > "$pilot/v2.$kind$seed.log" 2>&1 &
+    done
+done
 wait
