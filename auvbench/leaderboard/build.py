@@ -36,6 +36,7 @@ from typing import Any
 from auvbench.files import write_atomic_many
 from auvbench.leaderboard.page import render_page
 from auvbench.leaderboard.schema import LEADERBOARD_SCHEMA_VERSION, load_schema, schema_problems
+from auvbench.leaderboard.sections import scenario_figures
 from auvbench.leaderboard.table import render_tables
 from auvbench.leaderboard.tracks import scenario_tracks, track_of
 from auvbench.leaderboard.validate import (
@@ -47,6 +48,7 @@ from auvbench.leaderboard.validate import (
     validate_submission,
 )
 from auvbench.leaderboard.verify import Evaluator, Verification, verify_submission
+from auvbench.statistics import mean_with_ci
 
 SUBMISSIONS_DIR = "leaderboard/submissions"
 LEADERBOARD_JSON = "leaderboard/leaderboard.json"
@@ -144,6 +146,14 @@ def mean_final_success(per_agent: list[Mapping[str, Any]]) -> float:
     return round(sum(float(agent["final_success"]) for agent in per_agent) / len(per_agent), 6)
 
 
+def mean_final_success_ci95(per_agent: list[Mapping[str, Any]]) -> list[float]:
+    """The stratified-bootstrap 95% CI of :func:`mean_final_success` over runs (rliable's interval estimate,
+    :func:`auvbench.statistics.mean_with_ci`, seeded: the same runs give the same interval). One run gives a
+    zero-width interval: there is no spread over runs to resample."""
+    interval = mean_with_ci([float(agent["final_success"]) for agent in per_agent])
+    return [round(interval.low, 6), round(interval.high, 6)]
+
+
 def detection_rate(per_agent: list[Mapping[str, Any]]) -> float:
     """Share of every agent's test episodes in which at least one obstacle entered a detection circle
     (a per-episode ``trigger_rate`` above 0): whether the entry's successes needed sensing at all."""
@@ -178,7 +188,9 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
         "metrics": {
             "n_runs": metrics["n_runs"],
             "success_count": metrics["success_count"],
+            "final_success_per_run": [round(float(agent["final_success"]), 6) for agent in result["per_agent"]],
             "mean_final_success": mean_final_success(result["per_agent"]),
+            "mean_final_success_ci95": mean_final_success_ci95(result["per_agent"]),
             "detection_rate": detection_rate(result["per_agent"]),
             "mean_min_distance": metrics["mean_min_distance"],
             "min_distance": min_distance(metrics["mean_min_distance"]),
@@ -300,7 +312,7 @@ def render_outputs(root: Path, leaderboard: Mapping[str, Any]) -> dict[str, str]
     return {
         LEADERBOARD_JSON: dump_json(leaderboard),
         README: replace_table(readme, render_tables(leaderboard["entries"], leaderboard["scenarios"])),
-        PAGE: render_page(leaderboard),
+        PAGE: render_page(leaderboard, scenario_figures(root, [s["id"] for s in leaderboard["scenarios"]])),
     }
 
 

@@ -57,6 +57,19 @@ def success_text(entry: Entry) -> str:
     return f"{metrics['success_count']}/{metrics['n_runs']}"
 
 
+def heldout_text(entry: Entry) -> str:
+    """Held-out success with its 95% CI over runs: ``82.3% [66.1, 90.4]`` on a random scenario (the mean test-seed
+    success rate), ``2/3 runs`` on a fixed one; no interval for a single run."""
+    metrics = entry["metrics"]
+    if not entry["scenario"]["randomised"]:
+        return f"{metrics['success_count']}/{metrics['n_runs']} runs"
+    text = f"{100 * metrics['mean_final_success']:.1f}%"
+    if metrics["n_runs"] > 1:
+        low, high = metrics["mean_final_success_ci95"]
+        text += f" [{100 * low:.1f}, {100 * high:.1f}]"
+    return text
+
+
 def min_distance_text(entry: Entry) -> str:
     """The ranking distance, followed by the per-obstacle means when there are several obstacles."""
     metrics = entry["metrics"]

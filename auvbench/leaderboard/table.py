@@ -1,6 +1,6 @@
 """The Markdown tables of ``leaderboard/README.md``: a section per track (:mod:`auvbench.leaderboard.tracks`,
-main track first) with a table per registered scenario version and its reference lines, then the retired
-entries (SPEC §9). Cells come from :mod:`auvbench.leaderboard.cells`.
+main track first) with a table per task of each scenario (:mod:`auvbench.leaderboard.sections`) and the main
+track's reference lines, then the retired entries (SPEC §9). Cells come from :mod:`auvbench.leaderboard.cells`.
 
 Submitted text is untrusted: every cell is HTML-escaped and ``|`` and newlines are neutralised, so an entry
 cannot break the table or inject markup.
@@ -13,7 +13,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from auvbench.leaderboard.cells import COLUMNS, Column, printable
-from auvbench.leaderboard.tracks import TRACKS, reference_text
+from auvbench.leaderboard.sections import TaskGroup, retired_entries, track_sections
+from auvbench.leaderboard.tracks import reference_text
 
 SCENARIO_COLUMNS = tuple(column for column in COLUMNS if column.key != "scenario")
 RETIRED_COLUMNS = tuple(column for column in COLUMNS if column.key != "rank")
@@ -36,34 +37,25 @@ def markdown_table(entries: Sequence[Mapping[str, Any]], columns: Sequence[Colum
 
 
 def render_tables(entries: Sequence[Mapping[str, Any]], scenarios: Sequence[Mapping[str, Any]] = ()) -> str:
-    """The generated README part: per track, a section per registered scenario version (every main-track
-    scenario, with its reference lines, even before its first entry) and per task with entries; then the
-    retired entries."""
-    current = [entry for entry in entries if not entry["retired"]]
-    retired = [entry for entry in entries if entry["retired"]]
-    sections = []
-    for track in TRACKS:
-        listed = [s for s in scenarios if s["track"] == track.key]
-        rows_of_track = [entry for entry in current if entry["scenario"]["track"] == track.key]
-        if not listed and not rows_of_track:
-            continue
-        sections.append(f"## {track.title}\n\n{escape_cell(track.reading)}")
-        tasks = dict.fromkeys([s["id"] for s in listed if track.key == "main"] + [e["task"] for e in rows_of_track])
-        for task in tasks:
-            rows = [entry for entry in rows_of_track if entry["task"] == task]
-            if not rows and track.key != "main":
-                continue
-            text = f"### `{escape_cell(task)}`\n\n"
-            lines = next((s["reference_lines"] for s in listed if s["id"] == task), None)
-            if track.key == "main":
-                text += reference_text(lines) + "\n\n"
-            text += markdown_table(rows, SCENARIO_COLUMNS) if rows else EMPTY
-            sections.append(text)
+    """The generated README part: per track, a table per task of each scenario section
+    (:func:`auvbench.leaderboard.sections.track_sections`: every main-track scenario, with its reference lines,
+    even before its first entry); then the retired entries."""
+    parts = []
+    for track, sections in track_sections(entries, scenarios):
+        parts.append(f"## {track.title}\n\n{escape_cell(track.reading)}")
+        for section in sections:
+            for group in section.groups or (TaskGroup(section.scenario_id, ()),):
+                text = f"### `{escape_cell(group.task)}`\n\n"
+                if track.key == "main":
+                    text += reference_text(section.reference_lines, group.options) + "\n\n"
+                text += markdown_table(group.entries, SCENARIO_COLUMNS) if group.entries else EMPTY
+                parts.append(text)
+    retired = retired_entries(entries)
     if retired:
-        sections.append(
+        parts.append(
             "## Retired entries\n\nEvaluated on a scenario version that is no longer registered; not ranked.\n\n"
             + markdown_table(retired, RETIRED_COLUMNS)
         )
-    if not sections:
+    if not parts:
         return EMPTY + "\n"
-    return "\n\n".join(sections) + "\n"
+    return "\n\n".join(parts) + "\n"

@@ -73,12 +73,14 @@ def reference_lines(root: Path) -> dict[str, dict[str, Any]]:
     }
 
 
-def reference_text(lines: Mapping[str, Any] | None) -> str:
-    """The reference lines of a main-track scenario, in one sentence."""
+def reference_text(lines: Mapping[str, Any] | None, options: str = "") -> str:
+    """The reference lines of a main-track scenario, in one sentence; ``options``, the env kwargs of a task
+    on it (``observation=blind``), are said to be absent from the measurement."""
     if lines is None:
         return "Reference lines not measured (`python -m auvbench.properties --out docs/scenario_properties.json`)."
+    measured = f" (measured without {options})" if options else ""
     return (
-        f"Reference lines on {lines['n_test_seeds']} held-out layouts: best blind route "
+        f"Reference lines on {lines['n_test_seeds']} held-out layouts{measured}: best blind route "
         f"{100 * lines['blind_route']:.1f}%, privileged controller {100 * lines['privileged_controller']:.1f}%."
     )
 

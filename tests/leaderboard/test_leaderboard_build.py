@@ -23,6 +23,7 @@ from auvbench.leaderboard.build import (
     write_outputs,
 )
 from auvbench.leaderboard.validate import Registered
+from auvbench.statistics import mean_with_ci
 
 
 def test_rank_by_success_then_distance_then_steps(repo, make_submission):
@@ -53,7 +54,7 @@ def test_build_is_deterministic_and_stably_formatted(repo, make_submission):
     text = first[LEADERBOARD_JSON]
     document = json.loads(text)
     assert text == json.dumps(document, sort_keys=True, indent=2, ensure_ascii=False) + "\n"
-    assert document["schema_version"] == 2
+    assert document["schema_version"] == 3
 
 
 def test_readme_table_is_regenerated_between_the_markers(repo, make_submission):
@@ -166,6 +167,9 @@ def test_a_version_bump_retires_old_entries(repo, make_submission):
     readme = result.outputs[README]
     assert readme.index("### `auvbench/SingleObstacle-v1`") < readme.index("## Retired entries")
     assert "| Old | auvbench/SingleObstacle-v0 | 2/3 |" in readme
+    page = result.outputs[PAGE]
+    assert page.index('id="scenario-SingleObstacle-v1"') < page.index('id="track-retired"')
+    assert page.index('id="track-retired"') < page.index('<details class="entry retired" id="entry-old"')
 
     def evaluator(result, root):
         assert result["scenario"]["version"] == 1, "retired entries must not be re-evaluated"
@@ -202,6 +206,11 @@ def test_random_scenarios_rank_by_success_rate_then_clearance(repo, make_submiss
         ("Unknown", 3, 0.5),
     ]
     assert {e["scenario"]["randomised"] for e in entries} == {True}
+    close = entries[0]["metrics"]
+    assert close["final_success_per_run"] == [0.9, 0.8, 1.0]
+    interval = mean_with_ci([0.9, 0.8, 1.0])  # the stratified bootstrap over runs, seeded: the page's whisker
+    assert close["mean_final_success_ci95"] == [round(interval.low, 6), round(interval.high, 6)]
+    assert 0.8 <= interval.low < 0.9 < interval.high <= 1.0
     readme = plan(repo, REGISTRY, reproduces).outputs[README]
     assert "| 1 | Close | 90% of seeds | 100% | — | 2.00 | 2000 |" in readme
     assert "| 2 | Wide | 50% of seeds | 100% | — | 3.50 | 2000 |" in readme
