@@ -32,7 +32,7 @@ WIDTHS = (1280, 390)  # a laptop screen and a phone
 
 REGISTRY = {
     "SingleObstacle": Registered(0, randomised=False),
-    "RandomStatic": Registered(1, randomised=True, versions=(0, 1)),
+    "RandomStatic": Registered(2, randomised=True, versions=(0, 1, 2)),
 }
 MEASURED = {"blind_route": {"name": "bend 0.5 -10 m", "test_success": 0.029}, "controller": 0.999, "n_test_seeds": 1000}
 
@@ -66,7 +66,7 @@ def browser(tmp_path):
 
 
 def on_random_static(root: Path, version: int, rates: list[float], clearance: float, **env_kwargs: str):
-    """Edit a submission onto RandomStatic-v<version> (its canonical protocol; on v1 Monitor logs that record
+    """Edit a submission onto RandomStatic-v<version> (its canonical protocol; from v1 on, Monitor logs that record
     each training layout seed) with these per-run test-seed success rates."""
 
     def edit(data):
@@ -80,7 +80,8 @@ def on_random_static(root: Path, version: int, rates: list[float], clearance: fl
         for agent, rate in zip(result["per_agent"], rates, strict=True):
             agent["final_success"] = rate
         if version >= 1:
-            header = '#{"t_start": 0.0, "env_id": "auvbench/RandomStatic-v1"}\nr,l,t,is_success,layout_seed\n'
+            env = f"auvbench/RandomStatic-v{version}"
+            header = f'#{{"t_start": 0.0, "env_id": "{env}"}}\nr,l,t,is_success,layout_seed\n'
             for log in result["logs"]:
                 log.update(write_file(root, log["path"], (header + "-1.0,10,0.0,False,3\n").encode()))
             data["protocol"] = {"name": "budget", "episodes": None, "timesteps": 1000}
@@ -89,15 +90,15 @@ def on_random_static(root: Path, version: int, rates: list[float], clearance: fl
 
 
 def page_of(repo: Path, make_submission) -> Path:
-    """A repository with entries on all three tracks, the main track's reference lines for RandomStatic-v1
+    """A repository with entries on three tracks, the main track's reference lines for RandomStatic-v2
     and its held-out curves figure; the page built."""
     (repo / "docs").mkdir()
-    (repo / "docs" / "scenario_properties.json").write_text(json.dumps({"RandomStatic-v1": MEASURED}))
-    write_file(repo, "docs/figures/reproduction/RandomStatic-v1/test_success_curves.png", tiny_png(9))
+    (repo / "docs" / "scenario_properties.json").write_text(json.dumps({"RandomStatic-v2": MEASURED}))
+    write_file(repo, "docs/figures/reproduction/RandomStatic-v2/test_success_curves.png", tiny_png(9))
     make_ranking_case(make_submission)
     make_submission("Oracle", edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(observation="oracle"))
-    make_submission("Sighted", edit=on_random_static(repo, 1, [0.9, 0.7, 0.8], 2.0))
-    make_submission("Blind", edit=on_random_static(repo, 1, [0.02, 0.03, 0.05], 1.0, observation="blind"))
+    make_submission("Sighted", edit=on_random_static(repo, 2, [0.9, 0.7, 0.8], 2.0))
+    make_submission("Blind", edit=on_random_static(repo, 2, [0.02, 0.03, 0.05], 1.0, observation="blind"))
     make_submission("Old", edit=on_random_static(repo, 0, [0.5, 0.4, 0.6], 3.0))
     write_outputs(repo, plan(repo, REGISTRY, reproduces).outputs)
     return repo / PAGE
@@ -156,7 +157,7 @@ def test_page_has_a_section_and_chart_per_scenario_rows_that_open_and_no_overflo
     page = page_of(repo, make_submission)
     browser.get(page.as_uri())
 
-    # One section per scenario, main track first (every registered v1 scenario, entries or not), then the paper
+    # One section per scenario, main track first (every registered v2 scenario, entries or not), then the paper
     # track, then the frozen v0 random scenarios.
     main = [scenarios.get(name).gym_id for name in scenarios.names() if scenarios.get(name).track == "main"]
     assert sections(browser) == (
@@ -165,15 +166,15 @@ def test_page_has_a_section_and_chart_per_scenario_rows_that_open_and_no_overflo
     )
 
     # Main track with entries: the chart's points with whiskers (sighted and blind twin), its reference lines.
-    static = section_facts(browser, "auvbench/RandomStatic-v1")
+    static = section_facts(browser, "auvbench/RandomStatic-v2")
     assert static["charts"] == 1 and static["blind"] == [0.029] and static["privileged"] == [0.999]
     assert static["points"] == [["Sighted", 0.8, True], ["Blind", pytest.approx(0.033333), True]]
     assert static["rows"] == [
-        ["Sighted", "auvbench/RandomStatic-v1"],
-        ["Blind", "auvbench/RandomStatic-v1 observation=blind"],
+        ["Sighted", "auvbench/RandomStatic-v2"],
+        ["Blind", "auvbench/RandomStatic-v2 observation=blind"],
     ]
     # Main track before its first entry: the section, its chart, no reference lines where none are measured.
-    dynamic = section_facts(browser, "auvbench/RandomDynamic-v1")
+    dynamic = section_facts(browser, "auvbench/RandomDynamic-v2")
     assert dynamic["charts"] == 1 and dynamic["points"] == [] and dynamic["rows"] == []
     assert dynamic["blind"] == dynamic["privileged"] == [] and dynamic["empty"].startswith("No entries yet")
     # Paper track: every ranked entry on the chart, in rank order, the env-kwargs task after; no reference lines.
