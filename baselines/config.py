@@ -16,13 +16,15 @@ from typing import Any
 import yaml
 
 from baselines.algorithms import get_algorithm
+from baselines.zoo import ZOO_SETTINGS
 
 CONFIG_DIR = Path(__file__).parent / "configs"
-ZOO_KEYS = {"policy", "n_timesteps", "monitor_kwargs"}
+ZOO_KEYS = {"policy", "n_timesteps", "monitor_kwargs", "callback"}
 """Keys of an rl-zoo3 block that are not constructor arguments of the algorithm."""
-ZOO_ONLY_KEYS = {"monitor_kwargs"}
-"""Keys only rl-zoo3 reads: ``baselines.train`` builds its own Monitor, so they are checked and left out of the
-resolved block (and of a run's ``config.yml``)."""
+ZOO_ONLY_KEYS = {"monitor_kwargs", "replay_buffer_class", "callback"}
+"""Keys only rl-zoo3 reads: ``baselines.train`` builds its own Monitor, and its PER and ERE classes their own
+buffer and training step (``baselines.zoo``), so these are checked and left out of the resolved block (and of a
+run's ``config.yml``)."""
 MONITOR_INFO_KEYWORDS = ["is_success", "layout_seed"]
 """The ``info`` keys a Monitor CSV records: success for the evaluator's ``--logs``, the layout of each episode."""
 RESERVED_KEYS = {"seed", "device", "verbose"}
@@ -60,6 +62,7 @@ def load_hyperparameters(algo: str, scenario: str, config_dir: Path = CONFIG_DIR
             raise ValueError(f"{path}: block {scenario!r}: missing {key!r}")
     if "monitor_kwargs" in block:
         check_monitor_kwargs(block["monitor_kwargs"], f"{path}: block {scenario!r}")
+    check_zoo_settings(algo, block, f"{path}: block {scenario!r}")
     resolved = {key: value for key, value in block.items() if key not in ZOO_ONLY_KEYS}
     if isinstance(resolved.get("train_freq"), list):
         resolved["train_freq"] = tuple(resolved["train_freq"])
@@ -73,6 +76,17 @@ def check_monitor_kwargs(monitor_kwargs: Any, where: str) -> None:
     expected = {"reset_keywords": [], "info_keywords": MONITOR_INFO_KEYWORDS}
     if monitor_kwargs != expected:
         raise ValueError(f"{where}: monitor_kwargs must be {expected}, got {monitor_kwargs!r}")
+
+
+def check_zoo_settings(algo: str, block: dict[str, Any], where: str) -> None:
+    """rl-zoo3's ``replay_buffer_class`` and ``callback`` exactly as ``baselines.zoo.ZOO_SETTINGS`` gives them for
+    ``algo`` (both or neither; compared as text: nothing is evaluated or imported here)."""
+    expected = ZOO_SETTINGS.get(algo, {})
+    given = {key: block[key] for key in ("replay_buffer_class", "callback") if key in block}
+    if given and given != expected:
+        if not expected:
+            raise ValueError(f"{where}: {algo} trains with rl-zoo3's own classes; remove {sorted(given)}")
+        raise ValueError(f"{where}: rl-zoo3 settings of {algo} must be {expected}, got {given}")
 
 
 def constructor_arguments(cls: type) -> set[str]:

@@ -69,11 +69,20 @@ def test_torchrl_snippet(tmp_path) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["sac", "ppo"])
-def test_rl_zoo3_trains_with_the_project_config_and_its_log_is_evaluated(algo, tmp_path) -> None:
-    """The README's rl-zoo3 command with a smoke budget; its Monitor log goes into ``evaluate --logs``."""
+@pytest.mark.parametrize(
+    ("method", "algo", "evaluated_as"),
+    [
+        ("et-sac", "sac", "sac"),
+        ("et-ppo", "ppo", "ppo"),
+        ("et-sac-per", "sac", "sac-per"),
+        ("et-sac-ere", "sac", "sac-ere"),
+    ],
+)
+def test_rl_zoo3_trains_with_the_project_config_and_its_log_is_evaluated(method, algo, evaluated_as, tmp_path) -> None:
+    """The README's rl-zoo3 command with a smoke budget; its Monitor log goes into ``evaluate --logs``. PER and ERE
+    train with rl-zoo3's stock SAC, their buffer and callback from the config (the zip names the buffer)."""
     pytest.importorskip("rl_zoo3")
-    config = REPO / "baselines" / "configs" / f"et-{algo}.yml"
+    config = REPO / "baselines" / "configs" / f"{method}.yml"
     small = ["learning_starts:100"] if algo == "sac" else ["n_steps:64", "batch_size:64"]
     argv = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", "auvbench/SingleObstacle-v0",
             "--gym-packages", "auvbench", "--conf-file", str(config), "--log-folder", "logs", "-n", "300",
@@ -87,4 +96,4 @@ def test_rl_zoo3_trains_with_the_project_config_and_its_log_is_evaluated(algo, t
             "--scenario", "SingleObstacle", "--logs", str(monitor), "--no-progress", "--json"]  # fmt: skip
     done = run(argv, tmp_path)
     assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout)["agents"][0]["algo"] == algo
+    assert json.loads(done.stdout)["agents"][0]["algo"] == evaluated_as

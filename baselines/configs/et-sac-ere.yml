@@ -1,6 +1,6 @@
 # ET-SAC-ERE (SPEC §8): SAC with Emphasizing Recent Experience sampling (baselines/ere.py, Wang & Ross 2019).
 # Same SAC hyperparameters as et-sac.yml, so the comparison isolates the replay scheme.
-# Read with yaml.safe_load (baselines/config.py); nothing is eval()-ed.
+# Read with yaml.safe_load (baselines/config.py); nothing is eval()-ed there (rl-zoo3 evaluates replay_buffer_class).
 default: &default
   policy: MlpPolicy
   # rl-zoo3 only (baselines.train builds its own Monitor, with is_success): the Monitor CSV gets is_success, which
@@ -29,6 +29,12 @@ default: &default
   # ERE: K updates after each episode of K steps (the same number of updates as et-sac's 1 per step).
   train_freq: [1, episode]
   gradient_steps: -1
+  # rl-zoo3 only (baselines.train's ERESAC sets both itself): rl-zoo3's --algo sac builds stock SAC with the
+  # method's buffer (rl-zoo3 eval()s this string in its exp_manager, where importlib is imported; baselines.config
+  # only compares the text), and the callback, which rl-zoo3 imports by path, makes that SAC train as the method
+  # (baselines/zoo.py).
+  replay_buffer_class: "importlib.import_module('baselines.ere').EREReplayBuffer"
+  callback: baselines.zoo.ERETraining
   # SPEC §8: eta annealed 0.996 -> 1 over training, c_min 5000.
   replay_buffer_kwargs:
     eta0: 0.996

@@ -1,6 +1,6 @@
 # ET-SAC-PER (SPEC §8): SAC with proportional prioritized replay (baselines/per.py, Schaul et al. 2016).
 # Same SAC hyperparameters as et-sac.yml, so the comparison isolates the replay scheme.
-# Read with yaml.safe_load (baselines/config.py); nothing is eval()-ed.
+# Read with yaml.safe_load (baselines/config.py); nothing is eval()-ed there (rl-zoo3 evaluates replay_buffer_class).
 default: &default
   policy: MlpPolicy
   # rl-zoo3 only (baselines.train builds its own Monitor, with is_success): the Monitor CSV gets is_success, which
@@ -28,6 +28,12 @@ default: &default
     net_arch: [64, 64]
   train_freq: 1
   gradient_steps: 1
+  # rl-zoo3 only (baselines.train's PERSAC sets both itself): rl-zoo3's --algo sac builds stock SAC with the
+  # method's buffer (rl-zoo3 eval()s this string in its exp_manager, where importlib is imported; baselines.config
+  # only compares the text), and the callback, which rl-zoo3 imports by path, makes that SAC train as the method
+  # (baselines/zoo.py).
+  replay_buffer_class: "importlib.import_module('baselines.per').PrioritizedReplayBuffer"
+  callback: baselines.zoo.PERTraining
   # SPEC §8: alpha 0.6, beta annealed 0.4 -> 1 over training, eps 1e-6.
   replay_buffer_kwargs:
     alpha: 0.6
