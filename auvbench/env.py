@@ -10,6 +10,7 @@ import gymnasium as gym
 import numpy as np
 
 from auvbench.accel import accelerate
+from auvbench.array_info import array_info, check_info_format
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.env_limits import check_env_kwargs
 from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reward_constants
@@ -68,7 +69,8 @@ class AUVEnv(gym.Env):
     import gymnasium as gym, auvbench
     env = gym.make("auvbench/SingleObstacle-v0", render_mode="rgb_array", dynamics="remus100",
                    observation="et", obstacle_slots=1, reward="et", reward_coefficients=None,
-                   sensor_range=None, current=None, sensor_noise=None, action_delay=None, rudder_failure=None)
+                   sensor_range=None, current=None, sensor_noise=None, action_delay=None, rudder_failure=None,
+                   info_format="python")
     ```
     * `scenario`: a registered scenario name (or a :class:`~auvbench.scenarios.Scenario`).
     * `dynamics`: vehicle model, `"remus100"` (3-DOF, default) or `"nomoto"` (first-order yaw).
@@ -79,6 +81,10 @@ class AUVEnv(gym.Env):
     * `sensor_range` (m beyond the obstacle surface), `current` (`(speed m/s, direction rad)`),
       `sensor_noise` (`(range std m, bearing std rad)`), `action_delay` (steps), `rudder_failure`
       (dict of :class:`~auvbench.scenarios.RudderFailure` fields): override the scenario's values.
+    * `info_format`: `"python"` (default: plain Python values, the reward terms nested in `reward_terms`) or
+      `"arrays"` (flat keys, fixed-shape numpy arrays padded to the scenario's largest layout, every key in every
+      info: for vector envs that stack infos, e.g. TorchRL's `GymEnv(id, num_envs=n)`; :mod:`auvbench.array_info`).
+      It shapes the info only.
     * Upper bounds (:mod:`auvbench.env_limits`): `obstacle_slots` <= 16, `sonar_rays` <= 360, `action_delay` <= 20
       steps, `sensor_range` <= 100 m, current speed <= 3 m/s, sensor noise std <= 5 m and <= pi/4 rad.
 
@@ -106,6 +112,7 @@ class AUVEnv(gym.Env):
         sensor_noise: tuple[float, float] | None = None,
         action_delay: int | None = None,
         rudder_failure: dict[str, Any] | None = None,
+        info_format: str = "python",
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
@@ -114,6 +121,8 @@ class AUVEnv(gym.Env):
             sensor_noise=sensor_noise, action_delay=action_delay,
         )  # fmt: skip
         self.scenario = scenario if isinstance(scenario, Scenario) else get(scenario)
+        self.info_format = check_info_format(info_format)
+        self._array_info = info_format == "arrays"
         self.render_mode = render_mode
         self.model: VehicleModel = accelerate(get_model(dynamics))
         self._delta_max = self.model.delta_max
@@ -123,7 +132,7 @@ class AUVEnv(gym.Env):
         self._reward_constants = reward_constants(self.reward_config)
         self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
         self.layout = self.layout_for_seed(0)
-        max_obstacles = (
+        max_obstacles = self.max_obstacles = (
             self.scenario.random.n_obstacles[1] if self.scenario.random is not None else len(self.layout.obstacles)
         )
         self.observation_type = make_observation(
@@ -169,7 +178,10 @@ class AUVEnv(gym.Env):
         info = self._info(dict.fromkeys(TERM_NAMES, 0.0))  # the keys of every step's terms, none earned yet
         if self.render_mode == "human":
             self.render()
-        return self.observation_type.observe(self.world, self.np_random), info
+        observation = self.observation_type.observe(self.world, self.np_random)
+        if self._array_info:
+            info = array_info(info, self.world, self.max_obstacles)
+        return observation, info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         command = rudder_fraction(action) * self._delta_max
@@ -189,7 +201,9 @@ class AUVEnv(gym.Env):
             obs, reward, terminated, info = self._reference_step(command)
         world = self.world
         self.trail.append(info["position"])
-        if terminated or world.steps >= self.layout.max_episode_steps:
+        if self._array_info:
+            info = array_info(info, world, self.max_obstacles)
+        elif terminated or world.steps >= self.layout.max_episode_steps:
             info["min_distance"] = np.array(world.min_distances, dtype=np.float64)
             info["min_clearance"] = np.array(world.min_clearances, dtype=np.float64)
         if self.render_mode == "human":

@@ -22,7 +22,9 @@ the same trajectories to 1e-9 for the same seeds and actions (``tests/test_vecto
   ``position`` ``(num_envs, 2)``, ``heading``, ``obstacle_distances`` ``(num_envs, max_obstacles)`` (NaN in padded
   slots) and the ``reward_terms`` by name, every step; ``min_distance`` and ``min_clearance`` (NaN in padded
   slots) with their ``_min_distance`` mask where an episode ended. The single env's other per-obstacle arrays
-  are the attributes :attr:`obstacle_positions`, :attr:`detected` and :attr:`in_unsafe_zone`.
+  are the attributes :attr:`obstacle_positions`, :attr:`detected` and :attr:`in_unsafe_zone`. With
+  ``info_format="arrays"`` the info has the single env's keys of that format (:mod:`auvbench.array_info`), each
+  with a batch axis, in every step.
 """
 
 from __future__ import annotations
@@ -39,6 +41,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from auvbench.accel import batch_stepper, compiled_vector_kernels
+from auvbench.array_info import REWARD_PREFIX
 from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
@@ -699,12 +702,32 @@ class AUVVectorEnv(VectorEnv):
             "heading": self.vehicle[:, 2].copy(),
             "obstacle_distances": np.where(s["mask"], self.obstacle_distances, np.nan),
         }
+        if self.template._array_info:
+            return self._array_info(info, terms)
         if terms:
             info["reward_terms"] = terms
         if ended.any():
             info["min_distance"] = np.where(ended[:, None], self.min_distances, np.nan)
             info["min_clearance"] = info["min_distance"] - np.where(s["mask"], s["radius"], np.nan)
             info["_min_distance"] = info["_min_clearance"] = ended
+        return info
+
+    def _array_info(self, info: dict[str, Any], terms: dict[str, np.ndarray]) -> dict[str, Any]:
+        """``info_format="arrays"`` (:mod:`auvbench.array_info`): the single env's keys with a batch axis."""
+        s = self._static
+        mask = s["mask"]
+        minima = np.where(mask, self.min_distances, np.nan)
+        info.update(
+            speed=np.hypot(self.vehicle[:, 3], self.vehicle[:, 4]),
+            rudder=self.vehicle[:, 6].copy(),
+            obstacle_positions=np.where(mask[:, :, None], self.obstacle_positions, np.nan),
+            detected=self.detected & mask,
+            in_unsafe_zone=self.in_unsafe_zone & mask,
+        )
+        for name in _TERM_NAMES:
+            info[REWARD_PREFIX + name] = terms[name].copy() if terms else np.zeros(self.num_envs)
+        info["min_distance"] = minima
+        info["min_clearance"] = minima - np.where(mask, s["radius"], np.nan)
         return info
 
     @property

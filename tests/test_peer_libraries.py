@@ -65,6 +65,8 @@ def test_supersuit_snippet(tmp_path) -> None:
 
 
 def test_torchrl_snippet(tmp_path) -> None:
+    """``GymEnv(id, num_envs=4)`` on gymnasium's AsyncVectorEnv (info_format="arrays") and the batched env."""
+    pytest.importorskip("torchrl")  # imported under the snippet's main guard, so run_snippet does not see it
     run_snippet(snippet("torchrl"), tmp_path)
 
 

@@ -33,6 +33,8 @@ MAX_JSON_DEPTH = 64
 """Deepest nesting of arrays and objects in a submission or result (the evaluator's result nests 6 deep)."""
 MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
 """``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
+SHAPE_ONLY_KWARGS = ("info_format",)
+"""Env kwargs that shape the env's output and not the task: an entry with one would be ranked as a task of its own."""
 GYM_ID = re.compile(r"^(?:auvbench/)?(?P<name>[A-Za-z0-9_]+)-v(?P<version>[0-9]+)$")
 """A versioned scenario id: ``auvbench/SingleObstacle-v0`` or ``SingleObstacle-v0``."""
 # The ``training_audit`` of an entry: audited, not needed (fixed layout), or unaudited (check_training_logs).
@@ -229,6 +231,12 @@ def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -
         f"{where}.evaluation.env_kwargs.{key}: {evaluation['env_kwargs'][key]!r}: gymnasium.make's own "
         "argument, not allowed on the leaderboard (it changes the registered task)"
         for key in MAKE_ARGUMENTS
+        if key in evaluation["env_kwargs"]
+    ]
+    problems += [
+        f"{where}.evaluation.env_kwargs.{key}: {evaluation['env_kwargs'][key]!r}: shapes the env's info only, not a "
+        "task: evaluate without it"
+        for key in SHAPE_ONLY_KWARGS
         if key in evaluation["env_kwargs"]
     ]
     if "scenario" in evaluation["env_kwargs"]:

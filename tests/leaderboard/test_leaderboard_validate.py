@@ -191,6 +191,11 @@ def test_env_kwargs_may_not_change_the_registered_task(repo, make_submission):
         "$.result.evaluation.env_kwargs.max_episode_steps: 900: gymnasium.make's own argument, not allowed on "
         "the leaderboard (it changes the registered task)"
     ]
+    path, _ = make_submission(edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(info_format="arrays"))
+    assert problems_of(path, repo) == [
+        "$.result.evaluation.env_kwargs.info_format: 'arrays': shapes the env's info only, not a task: evaluate "
+        "without it"
+    ]
 
 
 def test_random_scenarios_are_evaluated_on_the_canonical_seeds(repo, make_submission):
