@@ -19,7 +19,7 @@ from baselines.algorithms import get_algorithm
 from baselines.zoo import ZOO_SETTINGS
 
 CONFIG_DIR = Path(__file__).parent / "configs"
-ZOO_KEYS = {"policy", "n_timesteps", "monitor_kwargs", "callback"}
+ZOO_KEYS = {"policy", "n_timesteps", "monitor_kwargs", "callback", "n_envs"}
 """Keys of an rl-zoo3 block that are not constructor arguments of the algorithm."""
 ZOO_ONLY_KEYS = {"monitor_kwargs", "replay_buffer_class", "callback"}
 """Keys only rl-zoo3 reads: ``baselines.train`` builds its own Monitor, and its PER and ERE classes their own
@@ -27,6 +27,10 @@ buffer and training step (``baselines.zoo``), so these are checked and left out 
 run's ``config.yml``)."""
 MONITOR_INFO_KEYWORDS = ["is_success", "layout_seed"]
 """The ``info`` keys a Monitor CSV records: success for the evaluator's ``--logs``, the layout of each episode."""
+N_ENVS_METHODS = {"et-ppo"}
+"""Methods whose config may set ``n_envs`` (envs stepped together; ``baselines.train`` steps them as
+``auvbench.sb3.make_vec_env``, rl-zoo3 as its own vector env). Without the key a run steps one ``gym.make`` env,
+as the reference runs do; the PER and ERE buffers hold one env's transitions."""
 RESERVED_KEYS = {"seed", "device", "verbose"}
 """Constructor arguments that every run sets itself (from --seed; CPU; quiet)."""
 
@@ -63,6 +67,12 @@ def load_hyperparameters(algo: str, scenario: str, config_dir: Path = CONFIG_DIR
     if "monitor_kwargs" in block:
         check_monitor_kwargs(block["monitor_kwargs"], f"{path}: block {scenario!r}")
     check_zoo_settings(algo, block, f"{path}: block {scenario!r}")
+    if "n_envs" in block:
+        n_envs = block["n_envs"]
+        if algo not in N_ENVS_METHODS:
+            raise ValueError(f"{path}: block {scenario!r}: n_envs is for {sorted(N_ENVS_METHODS)} only, not {algo}")
+        if isinstance(n_envs, bool) or not isinstance(n_envs, int) or n_envs < 1:
+            raise ValueError(f"{path}: block {scenario!r}: n_envs must be an integer >= 1, got {n_envs!r}")
     resolved = {key: value for key, value in block.items() if key not in ZOO_ONLY_KEYS}
     if isinstance(resolved.get("train_freq"), list):
         resolved["train_freq"] = tuple(resolved["train_freq"])
@@ -107,8 +117,15 @@ def _is_number(text: str) -> bool:
 
 
 def split_hyperparameters(hyperparameters: dict[str, Any]) -> tuple[str, int, dict[str, Any]]:
-    """(policy, n_timesteps, the remaining constructor kwargs) of a resolved block."""
+    """(policy, n_timesteps, the remaining constructor kwargs) of a resolved block (``n_envs`` is not one: see
+    :func:`n_envs_of`)."""
     kwargs = dict(hyperparameters)
     policy = kwargs.pop("policy")
     n_timesteps = int(kwargs.pop("n_timesteps"))
+    kwargs.pop("n_envs", None)
     return policy, n_timesteps, kwargs
+
+
+def n_envs_of(hyperparameters: dict[str, Any]) -> int:
+    """The envs a run steps together: the block's ``n_envs``, 1 without it."""
+    return int(hyperparameters.get("n_envs", 1))

@@ -47,7 +47,7 @@ from auvbench.files import write_atomic
 from baselines.algorithms import ALGORITHMS, EVALUATOR_ALGOS, get_algorithm
 from baselines.callbacks import TrainingProtocol
 from baselines.checkpoint import latest_checkpoint, load_checkpoint, save_final_agent
-from baselines.config import CONFIG_DIR, load_hyperparameters, split_hyperparameters
+from baselines.config import CONFIG_DIR, load_hyperparameters, n_envs_of, split_hyperparameters
 from baselines.run_lock import RunLockedError, run_lock
 
 PAPER_EPISODES = 500
@@ -165,10 +165,19 @@ def truncate_monitor(monitor: Path, episodes: int) -> None:
     write_atomic(monitor, "".join(lines[: 2 + episodes]))
 
 
-def make_env(spec: RunSpec, monitor: Path | None, append: bool = False) -> gym.Env:
-    """The training env, wrapped in SB3's Monitor writing ``monitor`` (appending when resuming)."""
+def make_env(spec: RunSpec, monitor: Path | None, append: bool = False, n_envs: int = 1) -> Any:
+    """The training env, wrapped in SB3's Monitor writing ``monitor`` (appending when resuming); with ``n_envs``
+    > 1 ``auvbench.sb3.make_vec_env``, whose episode records go to the same one CSV (SB3 seeds it from the run's
+    seed as it seeds one env: sub-env i gets seed + i)."""
     if is_auvbench(spec.scenario):
         importlib.import_module("auvbench")
+    if n_envs > 1:
+        if not is_auvbench(spec.scenario):
+            raise ValueError(f"n_envs = {n_envs} needs an auvbench scenario (auvbench.sb3), got {spec.scenario}")
+        from auvbench.sb3 import make_vec_env
+
+        file = None if monitor is None else str(monitor)
+        return make_vec_env(spec.scenario, n_envs, monitor_file=file, override_existing=not append, **spec.env_kwargs)
     env = gym.make(spec.scenario, **spec.env_kwargs)
     if monitor is None:
         return env
@@ -253,6 +262,7 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
     cls = get_algorithm(spec.algo)
     hyperparameters = load_hyperparameters(spec.algo, spec.scenario, spec.config_dir)
     policy, _, kwargs = split_hyperparameters(hyperparameters)
+    n_envs = n_envs_of(hyperparameters)
 
     probe = make_env(spec, None)
     max_episode_steps = probe.spec.max_episode_steps if probe.spec is not None else None
@@ -263,14 +273,14 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
     write_config(paths, resolved_config(spec, hyperparameters, max_episode_steps), resuming=checkpoint is not None)
     if checkpoint is not None:
         truncate_monitor(paths.monitor, checkpoint.episodes_done)
-        env = make_env(spec, paths.monitor, append=True)
+        env = make_env(spec, paths.monitor, append=True, n_envs=n_envs)
         model = load_checkpoint(cls, checkpoint, env)
         model.set_random_seed(resume_seed(spec.seed, checkpoint.episodes_done))
         episodes_done = checkpoint.episodes_done
     else:
         shutil.rmtree(paths.checkpoints, ignore_errors=True)
         set_random_seed(spec.seed)
-        env = make_env(spec, paths.monitor)
+        env = make_env(spec, paths.monitor, n_envs=n_envs)
         model = cls(policy, env, seed=spec.seed, device="cpu", verbose=0, **kwargs)
         episodes_done = 0
 

@@ -109,6 +109,7 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
     ]
     if training:
         sac_steps, ppo_steps, training_rounds = int(150 * scale), 256, TRAINING_ROUNDS[quick]
+        vec_steps = 512 if quick else 2048
         rows += [
             Target(
                 "4. SB3 SAC training (default hyperparameters)",
@@ -128,6 +129,16 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
                 lambda: wl.sb3_training("PPO", wl.PEER_ENV, ppo_steps),
                 ">= 0.90x peer steps/s",
                 ratio_goal=0.90,
+                rounds=training_rounds,
+            ),
+            Target(
+                "4. SB3 PPO on auvbench.sb3.make_vec_env (256-sample rollouts, batch 64, 10 epochs)",
+                f"{wl.TRAINING_ENV} x16 make_vec_env",
+                f"{wl.TRAINING_ENV} x1 gym.make",
+                lambda: wl.sb3_ppo_vec(wl.TRAINING_ENV, 16, vec_steps),
+                lambda: wl.sb3_ppo_vec(wl.TRAINING_ENV, 1, vec_steps),
+                ">= 4x peer steps/s",
+                ratio_goal=4.0,
                 rounds=training_rounds,
             ),
         ]

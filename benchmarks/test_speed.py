@@ -69,6 +69,14 @@ def test_sb3_training_steps(benchmark, algo, env_id):
     _run(benchmark, lambda n: wl.sb3_training(algo, env_id, n), full=full, smoke=8, rounds=3)
 
 
+@pytest.mark.benchmark(group="4-sb3-ppo-vec-env")
+@pytest.mark.parametrize("n_envs", [16, 1], ids=["make_vec_env-16", "gym.make"])
+def test_sb3_ppo_on_the_batched_vec_env(benchmark, n_envs):
+    """PPO on ``auvbench.sb3.make_vec_env(id, 16)`` beside PPO on one ``gym.make`` env (goal: >= 4x steps/s)."""
+    pytest.importorskip("stable_baselines3")
+    _run(benchmark, lambda n: wl.sb3_ppo_vec(wl.TRAINING_ENV, n_envs, n), full=2048, smoke=256, rounds=3)
+
+
 @pytest.mark.benchmark(group="5-evaluation")
 @pytest.mark.parametrize("batched", [True, False], ids=["rollout_batch", "single-env"])
 def test_evaluation_of_test_seeds(benchmark, batched):

@@ -100,6 +100,29 @@ def sb3_training(algo: str, env_id: str, steps: int, seed: int = 0) -> Workload:
     return run
 
 
+def sb3_ppo_vec(env_id: str, n_envs: int, steps: int, seed: int = 0) -> Workload:
+    """``model.learn(steps)`` of SB3's PPO on ``auvbench.sb3.make_vec_env(env_id, n_envs)`` (``n_envs`` > 1) or on
+    one ``gym.make`` env (``n_envs`` = 1), the same hyperparameters per sample: rollouts of 256 samples
+    (``n_steps`` = 256 / ``n_envs``), minibatches of 64, SB3's 10 epochs; one torch thread, CPU."""
+    import torch
+    from stable_baselines3 import PPO
+
+    from auvbench.sb3 import make_vec_env
+
+    torch.set_num_threads(1)
+    if 256 % n_envs:
+        raise ValueError(f"n_envs must divide the 256-sample rollout, got {n_envs}")
+    env: Any = gym.make(env_id) if n_envs == 1 else make_vec_env(env_id, n_envs, seed=seed)
+    model = PPO("MlpPolicy", env, seed=seed, n_steps=256 // n_envs, batch_size=64, device="cpu")
+    model.learn(total_timesteps=256)
+
+    def run() -> int:
+        model.learn(total_timesteps=steps, reset_num_timesteps=False)
+        return steps
+
+    return run
+
+
 def zero_policy_batch(observations: np.ndarray) -> np.ndarray:
     """Rudder amidships for every sub-env."""
     return np.zeros((len(observations), 1), dtype=np.float32)

@@ -42,7 +42,7 @@ def run_snippet(code: str, folder: Path) -> None:
 
 
 def test_the_section_holds_the_snippets() -> None:
-    assert len(SNIPPETS) == 4  # SB3, SubprocVecEnv, SuperSuit, TorchRL (rl-zoo3 is a shell command)
+    assert len(SNIPPETS) == 5  # SB3, make_vec_env, SubprocVecEnv, SuperSuit, TorchRL (rl-zoo3 is a shell command)
     assert "rl_zoo3.train" in SECTION
 
 
@@ -54,6 +54,12 @@ def test_sb3_snippet_logs_what_the_evaluator_reads(tmp_path) -> None:
     done = run(argv, tmp_path)
     assert done.returncode == 0, done.stderr
     assert json.loads((tmp_path / "result.json").read_text())["logs"][0]["episodes"] >= 1
+
+
+def test_make_vec_env_snippet_logs_every_env_in_one_file(tmp_path) -> None:
+    run_snippet(snippet("auvbench.sb3"), tmp_path)
+    lines = (tmp_path / "monitor.csv").read_text().splitlines()
+    assert lines[1] == "r,l,t,is_success,layout_seed" and len(lines) > 2
 
 
 def test_subprocess_workers_with_the_module_id_form(tmp_path) -> None:

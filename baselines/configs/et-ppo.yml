@@ -15,6 +15,9 @@ default: &default
   # episode budget first. rl-zoo3 reads this key as the timestep budget.
   n_timesteps: 150000
   learning_rate: 3.0e-4
+  # n_envs (absent: 1, one gym.make env, as the reference runs): envs stepped together, by baselines.train as
+  # auvbench.sb3.make_vec_env in one process (its episode records in the run's one monitor.csv), by rl-zoo3 as its
+  # vector env. n_steps counts per env: keep n_steps x n_envs = 2048 for the same rollouts per sample.
   n_steps: 2048
   batch_size: 64
   n_epochs: 10

@@ -97,3 +97,37 @@ def test_result_files_are_named_relative_to_the_working_directory_when_inside_it
     monkeypatch.chdir(tmp_path)
     outside = tmp_path.parent / "elsewhere" / "agent.zip"
     assert shown_path(outside) == str(outside)
+
+
+def test_et_ppo_steps_n_envs_of_the_batched_vec_env_into_one_monitor_log(tmp_path):
+    """A config's n_envs (ET-PPO only) trains on auvbench.sb3.make_vec_env; config.yml records it."""
+    (tmp_path / "configs").mkdir()
+    text = (CONFIGS / "et-ppo.yml").read_text().replace("  n_steps: 128\n", "  n_envs: 4\n  n_steps: 32\n")
+    (tmp_path / "configs" / "et-ppo.yml").write_text(text)
+    run_spec = spec(
+        tmp_path,
+        algo="et-ppo",
+        scenario="auvbench/SingleObstacle-v0",
+        episodes=6,
+        config_dir=tmp_path / "configs",
+        evaluate=False,
+    )
+    train(run_spec)
+    paths = RunPaths(run_spec.run_dir)
+    config = yaml.safe_load(paths.config.read_text())
+    assert config["hyperparameters"]["n_envs"] == 4 and config["hyperparameters"]["n_steps"] == 32
+    log = monitor(paths)
+    assert list(log.columns) == ["r", "l", "t", "is_success", "layout_seed"]
+    assert len(log) >= 6  # the last step may end more than one of the 4 envs' episodes
+    assert json.loads(paths.training.read_text())["episodes"] == len(log)
+
+
+def test_n_envs_is_for_et_ppo_only(tmp_path):
+    from baselines.config import load_hyperparameters
+
+    (tmp_path / "et-sac.yml").write_text("default:\n  policy: MlpPolicy\n  n_timesteps: 10\n  n_envs: 4\n")
+    with pytest.raises(ValueError, match=r"n_envs is for \['et-ppo'\] only, not et-sac"):
+        load_hyperparameters("et-sac", "Pendulum-v1", tmp_path)
+    (tmp_path / "et-ppo.yml").write_text("default:\n  policy: MlpPolicy\n  n_timesteps: 10\n  n_envs: 0\n")
+    with pytest.raises(ValueError, match="n_envs must be an integer >= 1, got 0"):
+        load_hyperparameters("et-ppo", "Pendulum-v1", tmp_path)
