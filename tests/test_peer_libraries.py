@@ -42,7 +42,7 @@ def run_snippet(code: str, folder: Path) -> None:
 
 
 def test_the_section_holds_the_snippets() -> None:
-    assert len(SNIPPETS) == 4  # SB3, SubprocVecEnv, SuperSuit, TorchRL (rl-zoo3 is a shell command)
+    assert len(SNIPPETS) == 5  # SB3, make_vec_env, SubprocVecEnv, SuperSuit, TorchRL (rl-zoo3 is a shell command)
     assert "rl_zoo3.train" in SECTION
 
 
@@ -56,6 +56,12 @@ def test_sb3_snippet_logs_what_the_evaluator_reads(tmp_path) -> None:
     assert json.loads((tmp_path / "result.json").read_text())["logs"][0]["episodes"] >= 1
 
 
+def test_make_vec_env_snippet_logs_every_env_in_one_file(tmp_path) -> None:
+    run_snippet(snippet("auvbench.sb3"), tmp_path)
+    lines = (tmp_path / "monitor.csv").read_text().splitlines()
+    assert lines[1] == "r,l,t,is_success,layout_seed" and len(lines) > 2
+
+
 def test_subprocess_workers_with_the_module_id_form(tmp_path) -> None:
     run_snippet(snippet("SubprocVecEnv"), tmp_path)
 
@@ -65,15 +71,26 @@ def test_supersuit_snippet(tmp_path) -> None:
 
 
 def test_torchrl_snippet(tmp_path) -> None:
+    """``GymEnv(id, num_envs=4)`` on gymnasium's AsyncVectorEnv (info_format="arrays") and the batched env."""
+    pytest.importorskip("torchrl")  # imported under the snippet's main guard, so run_snippet does not see it
     run_snippet(snippet("torchrl"), tmp_path)
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("algo", ["sac", "ppo"])
-def test_rl_zoo3_trains_with_the_project_config_and_its_log_is_evaluated(algo, tmp_path) -> None:
-    """The README's rl-zoo3 command with a smoke budget; its Monitor log goes into ``evaluate --logs``."""
+@pytest.mark.parametrize(
+    ("method", "algo", "evaluated_as"),
+    [
+        ("et-sac", "sac", "sac"),
+        ("et-ppo", "ppo", "ppo"),
+        ("et-sac-per", "sac", "sac-per"),
+        ("et-sac-ere", "sac", "sac-ere"),
+    ],
+)
+def test_rl_zoo3_trains_with_the_project_config_and_its_log_is_evaluated(method, algo, evaluated_as, tmp_path) -> None:
+    """The README's rl-zoo3 command with a smoke budget; its Monitor log goes into ``evaluate --logs``. PER and ERE
+    train with rl-zoo3's stock SAC, their buffer and callback from the config (the zip names the buffer)."""
     pytest.importorskip("rl_zoo3")
-    config = REPO / "baselines" / "configs" / f"et-{algo}.yml"
+    config = REPO / "baselines" / "configs" / f"{method}.yml"
     small = ["learning_starts:100"] if algo == "sac" else ["n_steps:64", "batch_size:64"]
     argv = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", "auvbench/SingleObstacle-v0",
             "--gym-packages", "auvbench", "--conf-file", str(config), "--log-folder", "logs", "-n", "300",
@@ -87,4 +104,4 @@ def test_rl_zoo3_trains_with_the_project_config_and_its_log_is_evaluated(algo, t
             "--scenario", "SingleObstacle", "--logs", str(monitor), "--no-progress", "--json"]  # fmt: skip
     done = run(argv, tmp_path)
     assert done.returncode == 0, done.stderr
-    assert json.loads(done.stdout)["agents"][0]["algo"] == algo
+    assert json.loads(done.stdout)["agents"][0]["algo"] == evaluated_as
