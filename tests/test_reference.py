@@ -48,9 +48,9 @@ def test_plan_puts_seed_0_of_every_paper_pair_first_then_ablation_then_random_th
     assert {r.env_kwargs.get("observation") for r in runs if r.tag == "oracle"} == {"oracle"}
 
 
-def test_the_main_stage_is_ten_seeds_of_five_methods_on_two_v1_scenarios_at_one_step_budget():
+def test_the_main_stage_is_ten_seeds_of_five_methods_on_two_main_track_scenarios_at_one_step_budget():
     main = [r for r in plan() if r.stage == "main"]
-    assert {r.scenario for r in main} == {"auvbench/RandomStatic-v1", "auvbench/RandomDynamic-v1"}
+    assert {r.scenario for r in main} == {"auvbench/RandomStatic-v2", "auvbench/RandomDynamic-v2"}
     assert {r.method for r in main} == {"et-ppo", "et-sac", "et-sac-per", "et-sac-ere", "et-sac-ere-blind"}
     assert {r.seed for r in main} == set(range(10))
     assert {(r.episodes, r.timesteps, r.heldout_every) for r in main} == {(None, 150_000, 10_000)}
