@@ -8,7 +8,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../../.."
 pilot=leaderboard/reference/pilot
 for run in "$pilot"/paper-reward/RandomStatic-v1/*/seed* "$pilot"/runs/RandomStatic-v1/*/seed* \
-    "$pilot"/v2/RandomStatic-v2/*/seed*; do
+    "$pilot"/v2/RandomStatic-v2/*/seed* "$pilot"/ppo-probe/RandomStatic-v2/*/seed*; do
     [ -f "$run/agent.zip" ] && [ -f "$run/training.json" ] || continue
     scenario=$(basename "$(dirname "$(dirname "$run")")")
     extra=()
@@ -35,15 +35,15 @@ for result in results:
         f"| {agent['final_success']:.2f} | {agent['collision_rate']:.2f} | {agent['out_of_bounds_rate']:.2f} "
         f"| {sum(e['trigger_rate'] > 0 for e in agent['episodes']) / len(agent['episodes']):.2f} |"
     )
-curves = sorted(pilot.glob("*/RandomStatic-v*/*/seed*/heldout.csv"))
-if curves:
+for folder in sorted({path.parents[3] for path in pilot.glob("*/RandomStatic-v*/*/seed*/heldout.csv")}):
+    curves = sorted(folder.glob("RandomStatic-v*/*/seed*/heldout.csv"))
     rows = {path: list(csv.DictReader(path.open())) for path in curves}
-    steps = [row["timesteps"] for row in rows[curves[0]]]
-    print("\nHeld-out success along training (the first 100 test seeds, deterministic policy; `heldout.csv`):\n")
-    print("| run | " + " | ".join(f"{int(s) // 1000}k" for s in steps) + " |")
+    steps = [row["timesteps"] for row in max(rows.values(), key=len)]
+    print(f"\nHeld-out success along training, {folder.name}/ (first 100 test seeds, deterministic policy; `heldout.csv`):\n")
+    print("| run | " + " | ".join(f"{int(s) // 1000}k" if int(s) % 1000 == 0 else "end" for s in steps) + " |")
     print("|---|" + "---|" * len(steps))
     for path, table in rows.items():
         run = path.parent
-        cells = [f"{float(row['success']):.2f}" for row in table]
+        cells = [f"{float(row['success']):.2f}" for row in table] + [""] * (len(steps) - len(table))
         print(f"| {run.parts[-3]} {run.parts[-2]} seed {run.name[4:]} | " + " | ".join(cells) + " |")
 PY
