@@ -17,6 +17,7 @@ EXTRA_MODULES: dict[str, tuple[str, ...]] = {
     "plot": ("matplotlib",),
     "video": ("PIL",),
     "eval": ("stable_baselines3", "torch", "pandas", "tqdm", "scipy", "jsonschema", "matplotlib"),
+    "onnx": ("onnx", "onnxruntime"),
     "ray": ("ray",),
     "peers": ("rl_zoo3", "supersuit", "torchrl"),
 }

@@ -32,6 +32,33 @@ def write_atomic(path: str | Path, text: str) -> None:
         raise
 
 
+def write_atomic_bytes(path: str | Path, data: bytes, *, replace: bool = True) -> None:
+    """Write ``data`` to ``path`` through a temporary file in the same folder, then move it into place.
+
+    With ``replace=False`` an existing ``path`` is never replaced: the temporary file is hard-linked to ``path``,
+    which fails with :class:`FileExistsError` if ``path`` exists (also when it appears while writing). Permissions
+    as :func:`write_atomic` gives them.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            stream.write(data)
+        os.chmod(temporary, 0o666 & ~current_umask())
+        if replace:
+            os.replace(temporary, path)
+            return
+        try:
+            os.link(temporary, path)
+        except FileExistsError:
+            raise FileExistsError(f"{path} exists; not replaced") from None
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    os.unlink(temporary)
+
+
 def _temporary_pattern(path: Path) -> str:
     return f".{path.name}.*.tmp"
 

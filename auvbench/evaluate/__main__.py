@@ -1,8 +1,10 @@
-"""``python -m auvbench.evaluate``: score SB3 agent zips on a scenario, or on every one that fits (SPEC §7).
+"""``python -m auvbench.evaluate``: score agents (SB3 zips, ONNX models) on a scenario, or on every one that fits
+(SPEC §7).
 
 Examples::
 
     python -m auvbench.evaluate agent.zip      # every current scenario whose spaces fit: one table row each
+    python -m auvbench.evaluate policy.onnx --scenario auvbench/RandomStatic-v1 --out result.json
     python -m auvbench.evaluate agent.zip --scenario auvbench/MultiObstacle-v0 --out result.json \\
         --plots figures/
     python -m auvbench.evaluate runs/seed0/agent.zip runs/seed1/agent.zip \\
@@ -26,7 +28,7 @@ import gymnasium as gym
 
 from auvbench.cli_args import parse_env_kwarg
 from auvbench.evaluate.agents import evaluate_agent_files
-from auvbench.evaluate.loading import ALGO_FAMILIES, load_agent
+from auvbench.evaluate.loading import ALGO_FAMILIES, is_onnx_path, load_agent
 from auvbench.evaluate.result import dumps_result, write_result
 from auvbench.evaluate.summary import fitting_scenarios, format_table, summary_document, summary_row
 from auvbench.extras import require_extra
@@ -73,12 +75,19 @@ def expand_logs(patterns: Sequence[str]) -> list[str]:
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m auvbench.evaluate",
-        description="Evaluate Stable-Baselines3 agent zips on an auvbench scenario (or, without --scenario, on "
-        "every current scenario whose spaces fit them), print a summary table and write the SPEC §7 metrics "
-        "as JSON with --out (and optionally the paper's figures). Agent zips are untrusted: only their JSON "
-        "and weights are read, never unpickled, unless --trust is given.",
+        description="Evaluate agents on an auvbench scenario (or, without --scenario, on every current scenario "
+        "whose spaces fit them), print a summary table and write the SPEC §7 metrics as JSON with --out (and "
+        "optionally the paper's figures). An agent is a Stable-Baselines3 zip or an ONNX model (*.onnx: one "
+        "float32 input [batch, obs_dim], one output [batch, act_dim]; needs the onnx extra). Agent files are "
+        "untrusted: a zip's JSON and weights are read, never unpickled, unless --trust is given; an ONNX graph "
+        "is checked (operator allow-list, no external data, bounded size) and run by ONNX Runtime.",
     )
-    parser.add_argument("agents", nargs="+", metavar="AGENT_ZIP", help="SB3 agent zips, one per training run")
+    parser.add_argument(
+        "agents",
+        nargs="+",
+        metavar="AGENT",
+        help="SB3 agent zips or ONNX models (*.onnx), one per training run; zips and ONNX files may be mixed",
+    )
     parser.add_argument(
         "--scenario",
         help="registered scenario id, e.g. auvbench/MultiObstacle-v0 (a bare name means its newest version); "
@@ -102,7 +111,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--algo",
         choices=sorted(ALGO_FAMILIES),
-        help="the agents' algorithm; default: read from each zip (state-dict and data keys)",
+        help="the agents' algorithm; default: read from each zip (state-dict and data keys); for an ONNX model a "
+        "label (checked against the auvbench.algo metadata that python -m auvbench.export writes)",
     )
     parser.add_argument(
         "--episodes",
@@ -120,7 +130,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument(
         "--trust",
         action="store_true",
-        help="load the zips with SB3's own load (UNPICKLES them: only for your own files)",
+        help="load the zips with SB3's own load (UNPICKLES them: only for your own files; ONNX models are always "
+        "checked)",
     )
     parser.add_argument(
         "--env-kwarg",
@@ -139,6 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
 def run(args: argparse.Namespace) -> None:
     """Evaluate, print the summary (or the JSON with --json), write the result and the plots."""
     require_extra("eval", "python -m auvbench.evaluate")
+    if any(is_onnx_path(path) for path in args.agents):
+        require_extra("onnx", "python -m auvbench.evaluate with an ONNX agent")
     import torch
 
     # one observation at a time through a small MLP: extra intra-op threads only add synchronisation

@@ -1,4 +1,4 @@
-"""Evaluating SB3 agent files end to end: load, roll out, build the result (what the CLI runs).
+"""Evaluating agent files (SB3 zips, ONNX models) end to end: load, roll out, build the result (what the CLI runs).
 
 The leaderboard's re-evaluation and ``python -m auvbench.evaluate`` share this one function, so a
 submitted result and its verification are computed the same way.
@@ -58,14 +58,15 @@ def evaluate_agent_files(
     log_paths: Sequence[str | Path] = (),
     progress: bool = True,
 ) -> dict[str, Any]:
-    """The result document of SB3 agent zips (one per run) on a scenario.
+    """The result document of agent files (one per run) on a scenario.
 
     Args:
-        agent_paths: the agent zips, loaded safely (``loading``) unless ``trust``.
+        agent_paths: SB3 agent zips, loaded safely (``loading``) unless ``trust``, and ONNX models (``*.onnx``,
+            ``onnx_agent``, always checked); they may be mixed, each must fit the scenario's spaces.
         scenario: a scenario name or gym id.
         seeds, n_episodes: the reset seeds (see ``rollout.resolve_seeds``).
         env_kwargs: keyword arguments of the env; they must be those the agents were trained with.
-        algo: the agents' algorithm; inferred from each zip when None.
+        algo: the agents' algorithm; inferred from each file when None.
         trust: load with SB3's ``load`` (unpickles the zips).
         log_paths: the runs' SB3 Monitor CSVs.
         progress: show a progress bar per agent.
@@ -88,4 +89,4 @@ def evaluate_agent_files(
         )
         for i, agent in enumerate(agents)
     ]
-    return build_result(evaluations, [AgentInfo(a.path, a.sha256, a.algo) for a in agents], log_paths)
+    return build_result(evaluations, [AgentInfo(a.path, a.sha256, a.algo, a.format) for a in agents], log_paths)

@@ -68,7 +68,9 @@ MAX_PICKLE_BYTES = 2**20
 MAX_PARAMETERS = 2_000_000
 """Values in all tensors of ``policy.pth`` together (actor and critics: the reference SAC holds 0.2M)."""
 MAX_TENSORS = 256
-"""Tensors in ``policy.pth``."""
+"""Tensors in ``policy.pth`` (and stored in an ONNX graph)."""
+ONNX_SUFFIX = ".onnx"
+"""Agent files named ``*.onnx`` (any case) are ONNX models (:mod:`auvbench.evaluate.onnx_agent`), others SB3 zips."""
 _LOAD_ERRORS = (
     ValueError, TypeError, KeyError, IndexError, AttributeError, OverflowError, RecursionError, RuntimeError,
     NotImplementedError, EOFError, OSError, zipfile.BadZipFile, zlib.error,
@@ -115,16 +117,18 @@ class LoadedAgent:
     """An agent ready to act.
 
     Attributes:
-        path: the zip it came from.
-        sha256: hex digest of the zip file.
-        algo: ``ppo``, ``sac`` or a SAC variant (``ALGO_FAMILIES``).
+        path: the file it came from.
+        sha256: hex digest of the file.
+        algo: ``ppo``, ``sac`` or a SAC variant (``ALGO_FAMILIES``); None for an ONNX model that does not say.
         policy: deterministic ``obs -> action``; also accepts a batch ``(B, *obs_shape)``.
+        format: ``sb3-zip`` or ``onnx`` (:mod:`auvbench.evaluate.onnx_agent`).
     """
 
     path: str
     sha256: str
-    algo: str
+    algo: str | None
     policy: Callable[[np.ndarray], np.ndarray]
+    format: str = "sb3-zip"
 
 
 def sha256_file(path: str | Path) -> str:
@@ -347,6 +351,24 @@ def _parse_bounds(text: Any, where: str) -> np.ndarray | None:
         raise AgentLoadError(f"{where} {text[:80]!r} is not a list of numbers") from None
 
 
+def recorded_spaces(data: dict[str, Any], path: str | Path = "agent.zip") -> tuple[spaces.Box, spaces.Box]:
+    """The observation and action Box spaces an SB3 zip's ``data`` records, from their plain-text shapes and
+    action bounds (nothing unpickled); AgentLoadError if the bounds are summarised or missing."""
+    path = Path(path)
+    observation_shape = tuple(_space_field(data, "observation_space", path)["_shape"])
+    field = _space_field(data, "action_space", path)
+    shape = tuple(field["_shape"])
+    bounds = []
+    for bound in ("low", "high"):
+        where = f"{path}: refused: member 'data': action_space.{bound}"
+        values = _parse_bounds(field.get(bound), where)
+        if values is None or values.size not in (1, int(np.prod(shape))):
+            raise AgentLoadError(f"{where} {str(field.get(bound))[:80]!r} does not give {shape} bounds")
+        bounds.append(np.broadcast_to(values, shape).astype(np.float32))
+    observation_space = spaces.Box(-np.inf, np.inf, observation_shape, np.float32)
+    return observation_space, spaces.Box(bounds[0], bounds[1], shape, np.float32)
+
+
 def _check_spaces(
     data: dict[str, Any], observation_space: spaces.Space, action_space: spaces.Space, path: Path
 ) -> None:
@@ -545,18 +567,26 @@ def load_agent(
     algo: str | None = None,
     trust: bool = False,
 ) -> LoadedAgent:
-    """Load an SB3 agent zip as a deterministic policy for a scenario's spaces.
+    """Load an agent file as a deterministic policy for a scenario's spaces.
+
+    A ``.onnx`` file is an ONNX model, checked and run by :func:`auvbench.evaluate.onnx_agent.load_onnx_agent`
+    (never trusted: ``trust`` does not apply); any other file is an SB3 agent zip.
 
     Args:
-        path: the agent zip.
+        path: the agent zip or ONNX file.
         observation_space, action_space: the scenario's spaces; the agent's must match.
-        algo: the expected algorithm (``ALGO_FAMILIES``); inferred from the zip when None.
+        algo: the expected algorithm (``ALGO_FAMILIES``); inferred from the zip when None (for an ONNX model, a
+            label checked against its metadata).
         trust: use SB3's ``load`` (unpickles: only for files you trust).
 
     Raises:
-        AgentLoadError: the zip was refused; the message says why.
+        AgentLoadError: the file was refused; the message says why.
     """
     path = Path(path)
+    if is_onnx_path(path):
+        from auvbench.evaluate.onnx_agent import load_onnx_agent  # lazy: onnx and onnxruntime are an extra
+
+        return load_onnx_agent(path, observation_space, action_space, algo=algo)
     if algo is not None and algo not in ALGO_FAMILIES:
         raise AgentLoadError(f"algo must be one of {sorted(ALGO_FAMILIES)}, got {algo!r}")
     try:
@@ -567,6 +597,11 @@ def load_agent(
         raise AgentLoadError(
             f"{path}: refused: members 'data' and 'policy.pth' do not make an allow-listed policy: {_one_line(error)}"
         ) from None
+
+
+def is_onnx_path(path: str | Path) -> bool:
+    """Whether an agent file is loaded as an ONNX model: its name ends in ``ONNX_SUFFIX`` (any case)."""
+    return Path(path).suffix.lower() == ONNX_SUFFIX
 
 
 def _load_agent(

@@ -61,8 +61,8 @@ def _save(figure: Any, path: Path) -> Path:
 
 
 def method_label(result: Mapping[str, Any]) -> str:
-    """A method's label: its agents' algorithm names."""
-    algos = sorted({str(a["algo"]) for a in result["agents"]})
+    """A method's label: its agents' algorithm names (an ONNX agent that names none: its format)."""
+    algos = sorted({str(a["algo"] if a["algo"] is not None else a.get("format") or "agent") for a in result["agents"]})
     return "+".join(algos) or "agent"
 
 

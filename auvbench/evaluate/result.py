@@ -12,7 +12,9 @@ steps are control steps; every float is rounded to ``FLOAT_DECIMALS`` decimals.
   ``env_kwargs`` (the ``gymnasium.make`` keyword arguments), ``protocol`` (the name of the scenario's
   canonical protocol, :mod:`auvbench.scenarios.protocol`, when the seeds and actions are that protocol's,
   else ``"not a leaderboard protocol"``; results written before this field existed lack it).
-* ``agents``: one per run: ``path``, ``sha256`` (of the file, null for an in-memory policy), ``algo``.
+* ``agents``: one per run: ``path``, ``sha256`` (of the file, null for an in-memory policy), ``algo`` (null for an
+  ONNX model that does not name one), ``format`` (``sb3-zip`` or ``onnx``; null for an in-memory policy; results
+  written before this field existed lack it).
 * ``logs``: one per Monitor CSV: ``path``, ``sha256``, ``episodes``, ``total_steps``,
   ``steps_to_convergence`` (int or null).
 * ``per_agent``: aligned with ``agents``: ``path``, ``algo``, ``final_success`` (success rate over the
@@ -59,11 +61,12 @@ SCHEMA_PATH = Path(__file__).with_name("result.schema.json")
 
 @dataclass(frozen=True)
 class AgentInfo:
-    """Where an evaluated policy came from: ``path`` (or a label), the file's ``sha256``, ``algo``."""
+    """Where an evaluated policy came from: ``path`` (or a label), the file's ``sha256``, ``algo``, ``format``."""
 
     path: str
     sha256: str | None = None
     algo: str | None = None
+    format: str | None = None
 
 
 def git_commit() -> str | None:
@@ -202,7 +205,7 @@ def build_result(
             "env_kwargs": dict(first.env_kwargs),
             "protocol": protocol_label(scenario, first.seeds, first.deterministic),
         },
-        "agents": [{"path": a.path, "sha256": a.sha256, "algo": a.algo} for a in agents],
+        "agents": [{"path": a.path, "sha256": a.sha256, "algo": a.algo, "format": a.format} for a in agents],
         "logs": log_entries,
         "per_agent": per_agent,
         "metrics": {

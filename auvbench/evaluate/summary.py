@@ -16,7 +16,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from auvbench.evaluate.loading import AgentLoadError, read_agent_zip
+from auvbench.evaluate.loading import AgentLoadError, is_onnx_path, read_agent_zip
 from auvbench.scenarios import Scenario, get, names
 
 
@@ -62,7 +62,12 @@ def current_scenarios() -> list[Scenario]:
 
 
 def agent_shapes(path: str | Path) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """The observation and action shapes an SB3 zip records (read without unpickling)."""
+    """The observation and action shapes an SB3 zip records (read without unpickling), or an ONNX model's graph
+    declares (its input ``[batch, obs_dim]`` and output ``[batch, act_dim]``, checked, not run)."""
+    if is_onnx_path(path):
+        from auvbench.evaluate.onnx_agent import onnx_shapes  # lazy: onnx is an extra
+
+        return onnx_shapes(path)
     data, _ = read_agent_zip(path)
     shapes = []
     for name in ("observation_space", "action_space"):

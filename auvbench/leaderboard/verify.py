@@ -1,9 +1,10 @@
 """``verify``: re-evaluate a submission's agents and Monitor logs and compare with its claims (SPEC §9).
 
-The agents are loaded by the evaluator's safe loader (weights only, into an allow-listed policy; nothing is
-unpickled). Every value of the result (scenario layout, evaluation settings, agents' algorithms, the logs'
-convergence, every per-agent and per-episode number, every metric) is compared with what the re-evaluation
-gives. Every evaluation is deterministic (the canonical protocol, which ``validate`` enforces), so there is
+The agents are loaded by the evaluator's safe loader (a zip's weights only, into an allow-listed policy, nothing
+unpickled; an ONNX model checked against the operator allow-list and limits, then run by ONNX Runtime). Every
+value of the result (scenario layout, evaluation settings, agents' algorithms and formats, the logs' convergence,
+every per-agent and per-episode number, every metric) is compared with what the re-evaluation gives. Every
+evaluation is deterministic (the canonical protocol, which ``validate`` enforces), so there is
 one tolerance, :data:`EXACT`: integers equal, floats within 2e-6 (the evaluator rounds its JSON to 6
 decimals; this absorbs a last-digit flip of float rounding, nothing more).
 
@@ -132,12 +133,14 @@ def verify_submission(submission: ValidSubmission, root: Path, evaluator: Evalua
 def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
     """Re-run the evaluator exactly as ``python -m auvbench.evaluate`` would for the result's runs.
 
-    The agents are read with the evaluator's safe loader only (never ``trust``): weights into an
-    allow-listed policy, nothing unpickled. The scenario, env kwargs and claimed ``algo`` come from the
-    result, the seeds from the scenario's canonical protocol (which ``validate`` requires the claim to
-    use), and actions are deterministic; the answer is rounded like the evaluator's JSON output. Results
-    written before the evaluator labelled its protocol lack ``evaluation.protocol``; the label is then
-    left out of the answer too (their seeds are compared all the same).
+    The agents are read with the evaluator's safe loader only (never ``trust``): a zip's weights into an
+    allow-listed policy, nothing unpickled; an ONNX model checked, then run by ONNX Runtime. The scenario, env
+    kwargs and claimed ``algo`` come from the result, the seeds from the scenario's canonical protocol (which
+    ``validate`` requires the claim to use), and actions are deterministic; the answer is rounded like the
+    evaluator's JSON output. Results written before the evaluator labelled its protocol lack
+    ``evaluation.protocol``; the label is then left out of the answer too (their seeds are compared all the
+    same); likewise ``agents[].format`` for the zips of results written before it existed (an ONNX agent's
+    result must carry it).
     """
     import gymnasium as gym
 
@@ -169,9 +172,12 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
                 deterministic=protocol.deterministic,
             )
         )
-        infos.append(AgentInfo(agent["path"], loaded.sha256, loaded.algo))
+        infos.append(AgentInfo(agent["path"], loaded.sha256, loaded.algo, loaded.format))
     logs = [resolve_inside(root, log["path"]) for log in result["logs"]]
     recomputed = json.loads(dumps_result(build_result(evaluations, infos, logs)))
     if "protocol" not in evaluation:
         del recomputed["evaluation"]["protocol"]
+    for claimed, agent in zip(result["agents"], recomputed["agents"]):
+        if "format" not in claimed and agent["format"] == "sb3-zip":  # written before the field existed
+            del agent["format"]
     return recomputed
