@@ -94,3 +94,25 @@ def test_rgb_array_frame(benchmark, env_id):
             env.step(np.full(env.action_space.shape, 0.1, dtype=np.float32))
         env.render()  # the first frame draws the layout's fixed part
         benchmark.pedantic(env.render, rounds=3 if benchmark.disabled else 300, iterations=1)
+
+
+@pytest.mark.benchmark(group="7-agent-format")
+@pytest.mark.parametrize("agent_format", ["sb3-zip", "onnx"])
+def test_evaluation_of_an_agent_file(benchmark, agent_format, tmp_path_factory):
+    """One committed agent on the main track's 1,000 test seeds, as its zip and as its ONNX export."""
+    from pathlib import Path
+
+    pytest.importorskip("torch")
+    path = str(Path(__file__).resolve().parents[1] / wl.AGENT_ZIP)
+    if agent_format == "onnx":
+        pytest.importorskip("onnxruntime")
+        from auvbench.export import export_zip
+
+        onnx_path = tmp_path_factory.mktemp("onnx") / "policy.onnx"
+        onnx_path.write_bytes(export_zip(path).data)
+        path = str(onnx_path)
+    count = 4 if benchmark.disabled else len(wl.TEST_SEEDS)
+    run = wl.agent_evaluation(path, wl.AGENT_ENV, range(wl.TEST_SEEDS.start, wl.TEST_SEEDS.start + count))
+    run()  # warm-up: numba compiles the batched env, the layouts are drawn once
+    steps = benchmark.pedantic(run, rounds=1 if benchmark.disabled else 3, iterations=1)
+    benchmark.extra_info["env_steps_per_call"] = steps

@@ -28,6 +28,9 @@ V1_ENVS = (
     "auvbench/RandomDynamicHard-v1",
 )
 TEST_SEEDS = range(10_000, 11_000)
+AGENT_ENV = "auvbench/RandomStatic-v1"
+AGENT_ZIP = "leaderboard/reference/pilot/runs/RandomStatic-v1/et-sac-ere/seed0/agent.zip"
+"""A committed ET-SAC-ERE agent (64x64 MLP) of the main track, timed as its zip and as its ONNX export."""
 
 
 def single_env(env_id: str, steps: int = 2_000, seed: int = 0) -> Workload:
@@ -119,6 +122,18 @@ def evaluation(env_id: str, seeds: range, batched: bool) -> Workload:
                 lambda obs: np.zeros(1, dtype=np.float32), env_id, seeds=list(seeds), progress=False
             ).records
         return sum(len(r.rewards) for r in records)
+
+    return run
+
+
+def agent_evaluation(path: str, env_id: str, seeds: range) -> Workload:
+    """The evaluator's whole evaluation of one agent file (load, batched rollout, result) on ``seeds``: an SB3
+    zip through the safe loader and torch, or an ONNX model through ONNX Runtime."""
+    from auvbench.evaluate.agents import evaluate_agent_files
+
+    def run() -> int:
+        result = evaluate_agent_files([path], env_id, seeds=list(seeds), progress=False)
+        return sum(e["episode_length"] for e in result["per_agent"][0]["episodes"])
 
     return run
 

@@ -73,6 +73,12 @@ def test_allowed_ops_exclude_control_flow_and_data_sized_outputs() -> None:
     assert not {"If", "Loop", "Scan", "Range", "Tile", "Pad", "Resize", "NonZero", "RandomNormal"} & ALLOWED_OPS
 
 
+def test_the_documented_operator_list_is_the_allow_list() -> None:
+    text = (REPO / "docs" / "evaluation.md").read_text()
+    listed = text.split("<!-- onnx-ops:start", 1)[1].split("-->", 1)[1].split("<!-- onnx-ops:end -->", 1)[0]
+    assert listed.strip() == ", ".join(f"`{op}`" for op in sorted(ALLOWED_OPS))
+
+
 # Hostile files: each refused in one line naming the file, the part, the limit and the value.
 
 
