@@ -11,7 +11,7 @@ def test_write_atomic_bytes_replaces_only_when_asked(tmp_path) -> None:
     path = tmp_path / "sub" / "policy.onnx"
     write_atomic_bytes(path, b"first", replace=False)
     assert path.read_bytes() == b"first"
-    with pytest.raises(FileExistsError, match="policy.onnx exists; not replaced"):
+    with pytest.raises(FileExistsError, match=r"policy\.onnx exists; not replaced"):
         write_atomic_bytes(path, b"second", replace=False)
     assert path.read_bytes() == b"first"
     write_atomic_bytes(path, b"third")

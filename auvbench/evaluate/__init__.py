@@ -1,8 +1,9 @@
 """Evaluation of agents on auvbench scenarios (SPEC §7): ``python -m auvbench.evaluate``.
 
 * :func:`evaluate_policy` scores any ``obs -> action`` callable on a scenario;
-* :func:`evaluate_agent_files` runs the CLI's whole evaluation of SB3 zips (``agents``);
-* :func:`load_agent` loads an SB3 agent zip without unpickling it (``loading``);
+* :func:`evaluate_agent_files` runs the CLI's whole evaluation of agent files (``agents``);
+* :func:`load_agent` loads an SB3 agent zip without unpickling it (``loading``), or an ONNX policy after checking
+  its graph (``onnx_agent``, the ``onnx`` extra);
 * :func:`build_result` turns evaluations and Monitor logs into the result JSON (``result``);
 * ``plots`` draws the paper's figures from a result (needs the ``plot`` extra).
 """

@@ -5,8 +5,8 @@ reads nothing but that graph, and refuses any file that is not a small, self-con
 policy needs. Every check runs before the cost it bounds is paid, in this order:
 
 1. the file's size on disk, before it is read (``MAX_ONNX_BYTES``, the largest member an agent zip may hold);
-2. the bytes are parsed as an ONNX ``ModelProto`` (protobuf, nothing executed), read once: the checks, the sha256
-   and the inference session all use the same bytes;
+2. the bytes, read once, are parsed as an ONNX ``ModelProto`` (protobuf, nothing executed); the sha256 is theirs,
+   and the session runs the very ``ModelProto`` that was checked;
 3. the model's structure: only the default ONNX domain in ``opset_import`` (opsets ``MIN_OPSET`` to the newest the
    installed ``onnx`` knows), no model-local functions, no training info, no sparse initializers, at most
    ``MAX_NODES`` nodes, each of the default domain and on the operator allow-list :data:`ALLOWED_OPS` (no control
@@ -21,9 +21,9 @@ policy needs. Every check runs before the cost it bounds is paid, in this order:
 7. strict ONNX shape inference with data propagation: every intermediate tensor must have a shape made of fixed
    sizes and at most one batch axis, at most ``MAX_VALUES_PER_ROW`` values per observation (a graph that would
    build an outer product over the batch, or a tensor whose size is only known when it runs, is refused);
-8. an ONNX Runtime ``InferenceSession`` from those bytes on the CPU provider, one intra-op and one inter-op thread,
-   sequential execution, no custom operator library; one trial batch of two zero observations must give a finite
-   ``(2, act_dim)`` float32 output.
+8. an ONNX Runtime ``InferenceSession`` of the checked ``ModelProto`` (serialised again, read as ONNX only) on the
+   CPU provider, one intra-op and one inter-op thread, sequential execution, no custom operator library; one trial
+   batch of two zero observations must give a finite ``(2, act_dim)`` float32 output.
 
 Anything that does not fit raises :class:`auvbench.evaluate.loading.AgentLoadError` (the loader's one error)
 naming the file, the node, tensor or field, the limit and the value, in one line.
@@ -432,8 +432,8 @@ def onnx_shapes(path: str | Path) -> tuple[tuple[int, ...], tuple[int, ...]]:
 
 
 def inference_session(raw: bytes) -> Any:
-    """An ONNX Runtime session for a checked model: CPU provider, one thread each way, sequential execution, no
-    custom operator library (none is ever registered)."""
+    """An ONNX Runtime session for a checked model's bytes (read as ONNX, never as ORT's flatbuffer format): CPU
+    provider, one thread each way, sequential execution, no custom operator library (none is ever registered)."""
     import onnxruntime
 
     options = onnxruntime.SessionOptions()
@@ -442,6 +442,7 @@ def inference_session(raw: bytes) -> Any:
     options.execution_mode = onnxruntime.ExecutionMode.ORT_SEQUENTIAL
     options.log_severity_level = 3  # errors only: a refusal is reported by this module, in one line
     options.add_session_config_entry("session.intra_op.allow_spinning", "0")  # a shared CPU: no busy waiting
+    options.add_session_config_entry("session.load_model_format", "ONNX")  # never ONNX Runtime's own ORT format
     return onnxruntime.InferenceSession(raw, sess_options=options, providers=["CPUExecutionProvider"])
 
 
@@ -519,7 +520,7 @@ def load_onnx_agent(
         )
     _check_spaces(checked, observation_space, action_space)
     try:
-        session = inference_session(checked.raw)
+        session = inference_session(checked.model.SerializeToString())  # exactly the ModelProto checked
     except Exception as error:  # onnxruntime raises its own Fail, InvalidGraph, NotImplemented, ...
         raise AgentLoadError(
             f"{checked.path}: refused: ONNX Runtime cannot load the graph: {_one_line(error)}"
