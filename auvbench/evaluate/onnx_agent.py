@@ -358,7 +358,7 @@ def _check_intermediate_shapes(model: Any, input_name: str, obs_dim: int, path: 
     copy = onnx.ModelProto()
     copy.CopyFrom(model)
     del copy.graph.value_info[:]
-    batch = "__auvbench_batch__"
+    batch = "batch"  # the only symbol left: the value_info is dropped and both interface dims renamed
     for value in copy.graph.input:
         if value.name == input_name:
             value.type.tensor_type.shape.dim[0].Clear()

@@ -248,8 +248,7 @@ def test_an_outer_product_over_the_batch_is_refused(env, tmp_path) -> None:
     square = helper.make_node("MatMul", ["obs", "obs_t"], ["square"], name="square")
     path = save(mlp_model(extra_nodes=(transpose, square)), tmp_path / "square.onnx")
     assert refusal(path, env) == (
-        "refused: node 8 ('square') output 'square' has shape ['__auvbench_batch__', '__auvbench_batch__']: more "
-        "than one batch axis"
+        "refused: node 8 ('square') output 'square' has shape ['batch', 'batch']: more than one batch axis"
     )
 
 
@@ -258,7 +257,7 @@ def test_an_intermediate_tensor_too_large_per_observation_is_refused(env, tmp_pa
     node = helper.make_node("Expand", ["h5", "wide_shape"], ["wide"], name="widen")
     path = save(mlp_model(extra_nodes=(node,), extra_initializers=(shape,)), tmp_path / "wide.onnx")
     assert refusal(path, env) == (
-        f"refused: node 7 ('widen') output 'wide' has shape ['__auvbench_batch__', {2 * MAX_VALUES_PER_ROW}]: "
+        f"refused: node 7 ('widen') output 'wide' has shape ['batch', {2 * MAX_VALUES_PER_ROW}]: "
         f"{2 * MAX_VALUES_PER_ROW} values per observation, limit {MAX_VALUES_PER_ROW}"
     )
 
@@ -362,3 +361,43 @@ def test_a_missing_onnxruntime_is_named_in_one_line(tmp_path) -> None:
         "auvbench.evaluate: error: python -m auvbench.evaluate with an ONNX agent needs onnxruntime (not "
         'installed): pip install "auvbench[onnx]"'
     ]
+
+
+def small_torch_policy(kind: str):
+    """A small CNN (Conv1d over the observation) or GRU (the observation as a 2-step sequence) actor."""
+    import torch
+
+    class Policy(torch.nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            if kind == "cnn":
+                self.body, self.head = torch.nn.Conv1d(1, 4, 3), torch.nn.Linear(4 * (OBS_DIM - 2), ACT_DIM)
+            else:
+                self.body, self.head = torch.nn.GRU(OBS_DIM // 2, 8, batch_first=True), torch.nn.Linear(8, ACT_DIM)
+
+        def forward(self, x):
+            if kind == "cnn":
+                return torch.tanh(self.head(torch.relu(self.body(x.unsqueeze(1))).flatten(1)))
+            out, _ = self.body(x.reshape(x.shape[0], 2, OBS_DIM // 2))
+            return torch.tanh(self.head(out[:, -1]))
+
+    torch.manual_seed(0)
+    return Policy().eval()
+
+
+@pytest.mark.parametrize("kind", ["cnn", "gru"])
+def test_small_cnn_and_gru_policies_exported_by_torch_are_accepted(env, tmp_path, kind) -> None:
+    import warnings
+
+    torch = pytest.importorskip("torch")
+    policy, path = small_torch_policy(kind), tmp_path / f"{kind}.onnx"
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the TorchScript-based exporter's deprecation notice, the GRU's batch note
+        torch.onnx.export(policy, (torch.zeros(2, OBS_DIM),), str(path), input_names=["observation"],
+                          output_names=["action"], dynamic_axes={"observation": {0: "batch"}, "action": {0: "batch"}},
+                          dynamo=False)  # fmt: skip
+    agent = load_agent(path, env.observation_space, env.action_space)
+    observations = np.random.default_rng(3).uniform(-1, 1, (300, OBS_DIM)).astype(np.float32)
+    with torch.no_grad():
+        expected = policy(torch.as_tensor(observations)).numpy()
+    np.testing.assert_allclose(agent.policy(observations), expected, atol=1e-6)
