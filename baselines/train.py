@@ -39,6 +39,7 @@ import numpy as np
 import stable_baselines3
 import torch
 import yaml
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.utils import set_random_seed
 
@@ -47,7 +48,8 @@ from auvbench.files import write_atomic
 from baselines.algorithms import ALGORITHMS, EVALUATOR_ALGOS, get_algorithm
 from baselines.callbacks import TrainingProtocol
 from baselines.checkpoint import latest_checkpoint, load_checkpoint, save_final_agent
-from baselines.config import CONFIG_DIR, load_hyperparameters, split_hyperparameters
+from baselines.config import CONFIG_DIR, load_hyperparameters, n_envs_of, split_hyperparameters
+from baselines.heldout import DEFAULT_SEEDS, HeldOutCurve, truncate_curve
 from baselines.run_lock import RunLockedError, run_lock
 
 PAPER_EPISODES = 500
@@ -80,6 +82,10 @@ class RunSpec:
     """folder of the <algo>.yml hyperparameter files"""
     evaluate: bool = True
     """run auvbench's evaluator after training"""
+    heldout_every: int | None = None
+    """env steps between held-out evaluations of a random scenario (``heldout.csv``; None: no curve)"""
+    heldout_seeds: int = DEFAULT_SEEDS
+    """held-out test seeds per evaluation of the curve"""
 
     def __post_init__(self) -> None:
         get_algorithm(self.algo)
@@ -91,6 +97,10 @@ class RunSpec:
             raise ValueError(f"RunSpec: timesteps must be >= 1, got {self.timesteps}")
         if self.checkpoint_every < 1:
             raise ValueError(f"RunSpec: checkpoint_every must be >= 1, got {self.checkpoint_every}")
+        if self.heldout_every is not None and self.heldout_every < 1:
+            raise ValueError(f"RunSpec: heldout_every must be >= 1 env step, got {self.heldout_every}")
+        if not 1 <= self.heldout_seeds <= 1000:
+            raise ValueError(f"RunSpec: heldout_seeds must be in [1, 1000] (the test seeds), got {self.heldout_seeds}")
 
     @property
     def run_dir(self) -> Path:
@@ -129,6 +139,10 @@ class RunPaths:
     def result(self) -> Path:
         return self.root / "result.json"
 
+    @property
+    def heldout(self) -> Path:
+        return self.root / "heldout.csv"
+
 
 def is_auvbench(scenario: str) -> bool:
     """Whether ``scenario`` is one of auvbench's ids (which carry ``is_success`` and can be evaluated)."""
@@ -165,10 +179,19 @@ def truncate_monitor(monitor: Path, episodes: int) -> None:
     write_atomic(monitor, "".join(lines[: 2 + episodes]))
 
 
-def make_env(spec: RunSpec, monitor: Path | None, append: bool = False) -> gym.Env:
-    """The training env, wrapped in SB3's Monitor writing ``monitor`` (appending when resuming)."""
+def make_env(spec: RunSpec, monitor: Path | None, append: bool = False, n_envs: int = 1) -> Any:
+    """The training env, wrapped in SB3's Monitor writing ``monitor`` (appending when resuming); with ``n_envs``
+    > 1 ``auvbench.sb3.make_vec_env``, whose episode records go to the same one CSV (SB3 seeds it from the run's
+    seed as it seeds one env: sub-env i gets seed + i)."""
     if is_auvbench(spec.scenario):
         importlib.import_module("auvbench")
+    if n_envs > 1:
+        if not is_auvbench(spec.scenario):
+            raise ValueError(f"n_envs = {n_envs} needs an auvbench scenario (auvbench.sb3), got {spec.scenario}")
+        from auvbench.sb3 import make_vec_env
+
+        file = None if monitor is None else str(monitor)
+        return make_vec_env(spec.scenario, n_envs, monitor_file=file, override_existing=not append, **spec.env_kwargs)
     env = gym.make(spec.scenario, **spec.env_kwargs)
     if monitor is None:
         return env
@@ -253,6 +276,7 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
     cls = get_algorithm(spec.algo)
     hyperparameters = load_hyperparameters(spec.algo, spec.scenario, spec.config_dir)
     policy, _, kwargs = split_hyperparameters(hyperparameters)
+    n_envs = n_envs_of(hyperparameters)
 
     probe = make_env(spec, None)
     max_episode_steps = probe.spec.max_episode_steps if probe.spec is not None else None
@@ -263,24 +287,33 @@ def train(spec: RunSpec, on_episode: Callable[[int], None] | None = None) -> dic
     write_config(paths, resolved_config(spec, hyperparameters, max_episode_steps), resuming=checkpoint is not None)
     if checkpoint is not None:
         truncate_monitor(paths.monitor, checkpoint.episodes_done)
-        env = make_env(spec, paths.monitor, append=True)
+        env = make_env(spec, paths.monitor, append=True, n_envs=n_envs)
         model = load_checkpoint(cls, checkpoint, env)
         model.set_random_seed(resume_seed(spec.seed, checkpoint.episodes_done))
         episodes_done = checkpoint.episodes_done
+        truncate_curve(paths.heldout, model.num_timesteps)
     else:
         shutil.rmtree(paths.checkpoints, ignore_errors=True)
+        paths.heldout.unlink(missing_ok=True)
         set_random_seed(spec.seed)
-        env = make_env(spec, paths.monitor)
+        env = make_env(spec, paths.monitor, n_envs=n_envs)
         model = cls(policy, env, seed=spec.seed, device="cpu", verbose=0, **kwargs)
         episodes_done = 0
 
     protocol = TrainingProtocol(
         episodes, timesteps, paths.checkpoints, spec.checkpoint_every, episodes_done, on_episode
     )
+    callbacks: list[BaseCallback] = [protocol]
+    if spec.heldout_every is not None:
+        callbacks.append(
+            HeldOutCurve(
+                paths.heldout, spec.scenario, spec.env_kwargs, spec.heldout_every, spec.heldout_seeds, episodes_done
+            )
+        )
     start_steps, start = model.num_timesteps, time.perf_counter()
     remaining = timesteps - model.num_timesteps
     if remaining > 0 and (episodes is None or episodes_done < episodes):
-        model.learn(remaining, callback=protocol, reset_num_timesteps=checkpoint is None)
+        model.learn(remaining, callback=CallbackList(callbacks), reset_num_timesteps=checkpoint is None)
     elapsed = time.perf_counter() - start
     env.close()
     if model.num_timesteps > timesteps:
@@ -385,6 +418,19 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--tag", help="suffix of the method folder, for ablation runs (<algo>-<tag>)")
     parser.add_argument("--config-dir", type=Path, default=CONFIG_DIR, help="folder of the <algo>.yml files")
     parser.add_argument("--no-evaluate", action="store_true", help="skip auvbench.evaluate after training")
+    parser.add_argument(
+        "--heldout-every",
+        type=int,
+        metavar="STEPS",
+        help="score the deterministic policy on held-out test seeds every STEPS env steps into heldout.csv "
+        "(random scenarios; default: no curve)",
+    )
+    parser.add_argument(
+        "--heldout-seeds",
+        type=int,
+        default=DEFAULT_SEEDS,
+        help=f"held-out test seeds per evaluation of the curve (default {DEFAULT_SEEDS}, from 10000 on)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -419,6 +465,8 @@ def spec_from_args(args: argparse.Namespace) -> RunSpec:
         tag=args.tag,
         config_dir=args.config_dir,
         evaluate=not args.no_evaluate,
+        heldout_every=args.heldout_every,
+        heldout_seeds=args.heldout_seeds,
     )
 
 

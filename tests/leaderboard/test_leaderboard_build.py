@@ -23,6 +23,7 @@ from auvbench.leaderboard.build import (
     write_outputs,
 )
 from auvbench.leaderboard.validate import Registered
+from auvbench.statistics import mean_with_ci
 
 
 def test_rank_by_success_then_distance_then_steps(repo, make_submission):
@@ -53,7 +54,7 @@ def test_build_is_deterministic_and_stably_formatted(repo, make_submission):
     text = first[LEADERBOARD_JSON]
     document = json.loads(text)
     assert text == json.dumps(document, sort_keys=True, indent=2, ensure_ascii=False) + "\n"
-    assert document["schema_version"] == 2
+    assert document["schema_version"] == 3
 
 
 def test_readme_table_is_regenerated_between_the_markers(repo, make_submission):
@@ -166,6 +167,9 @@ def test_a_version_bump_retires_old_entries(repo, make_submission):
     readme = result.outputs[README]
     assert readme.index("### `auvbench/SingleObstacle-v1`") < readme.index("## Retired entries")
     assert "| Old | auvbench/SingleObstacle-v0 | 2/3 |" in readme
+    page = result.outputs[PAGE]
+    assert page.index('id="scenario-SingleObstacle-v1"') < page.index('id="track-retired"')
+    assert page.index('id="track-retired"') < page.index('<details class="entry retired" id="entry-old"')
 
     def evaluator(result, root):
         assert result["scenario"]["version"] == 1, "retired entries must not be re-evaluated"
@@ -202,6 +206,11 @@ def test_random_scenarios_rank_by_success_rate_then_clearance(repo, make_submiss
         ("Unknown", 3, 0.5),
     ]
     assert {e["scenario"]["randomised"] for e in entries} == {True}
+    close = entries[0]["metrics"]
+    assert close["final_success_per_run"] == [0.9, 0.8, 1.0]
+    interval = mean_with_ci([0.9, 0.8, 1.0])  # the stratified bootstrap over runs, seeded: the page's whisker
+    assert close["mean_final_success_ci95"] == [round(interval.low, 6), round(interval.high, 6)]
+    assert 0.8 <= interval.low < 0.9 < interval.high <= 1.0
     readme = plan(repo, REGISTRY, reproduces).outputs[README]
     assert "| 1 | Close | 90% of seeds | 100% | — | 2.00 | 2000 |" in readme
     assert "| 2 | Wide | 50% of seeds | 100% | — | 3.50 | 2000 |" in readme
@@ -271,7 +280,7 @@ def test_detection_rate_is_the_share_of_test_episodes_with_a_detection():
 
 
 def test_main_track_scenarios_show_their_reference_lines_before_any_entry(repo, make_submission):
-    """Every v1 random scenario gets a section with the blind-route and privileged-controller rates of
+    """Every main-track (v2 random) scenario gets a section with the blind-route and privileged-controller rates of
     docs/scenario_properties.json, even with no entry; the paper track is labelled with what it shows."""
     import json as json_module
 
@@ -281,20 +290,20 @@ def test_main_track_scenarios_show_their_reference_lines_before_any_entry(repo, 
         "n_test_seeds": 1000,
     }
     (repo / "docs").mkdir(exist_ok=True)
-    (repo / "docs" / "scenario_properties.json").write_text(json_module.dumps({"RandomStatic-v1": measured}))
+    (repo / "docs" / "scenario_properties.json").write_text(json_module.dumps({"RandomStatic-v2": measured}))
     make_submission("Old")
     result = plan(repo, REGISTRY, reproduces)
     readme = result.outputs[README]
-    main = readme.index("## Main track: the v1 random scenarios")
+    main = readme.index("## Main track: the v2 random scenarios")
     assert main < readme.index("## Paper reproduction track") < readme.index("### `auvbench/SingleObstacle-v0`")
     assert (
-        "### `auvbench/RandomStatic-v1`\n\nReference lines on 1000 held-out layouts: best blind route 2.9%, "
+        "### `auvbench/RandomStatic-v2`\n\nReference lines on 1000 held-out layouts: best blind route 2.9%, "
         "privileged controller 99.9%.\n\nNo submissions yet"
     ) in readme
-    assert "### `auvbench/RandomDynamic-v1`\n\nReference lines not measured" in readme
+    assert "### `auvbench/RandomDynamic-v2`\n\nReference lines not measured" in readme
     assert "A memorised route solves them" in readme
     records = {s["id"]: s for s in result.leaderboard["scenarios"]}
-    assert records["auvbench/RandomStatic-v1"]["reference_lines"]["privileged_controller"] == 0.999
+    assert records["auvbench/RandomStatic-v2"]["reference_lines"]["privileged_controller"] == 0.999
     assert records["auvbench/SingleObstacle-v0"] == {
         "id": "auvbench/SingleObstacle-v0",
         "track": "paper",
