@@ -6,6 +6,7 @@ A snippet whose library is missing is skipped with its name (CI installs them: t
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import os
 import re
@@ -89,7 +90,8 @@ def test_torchrl_snippet(tmp_path) -> None:
 def test_rl_zoo3_trains_with_the_project_config_and_its_log_is_evaluated(method, algo, evaluated_as, tmp_path) -> None:
     """The README's rl-zoo3 command with a smoke budget; its Monitor log goes into ``evaluate --logs``. PER and ERE
     train with rl-zoo3's stock SAC, their buffer and callback from the config (the zip names the buffer)."""
-    pytest.importorskip("rl_zoo3")
+    if importlib.util.find_spec("rl_zoo3") is None:  # not imported: importing rl_zoo3 patches gymnasium's TimeLimit
+        pytest.skip("rl_zoo3 is not installed")
     config = REPO / "baselines" / "configs" / f"{method}.yml"
     small = ["learning_starts:100"] if algo == "sac" else ["n_steps:64", "batch_size:64"]
     argv = [sys.executable, "-m", "rl_zoo3.train", "--algo", algo, "--env", "auvbench/SingleObstacle-v0",

@@ -1,6 +1,7 @@
 """ET-SAC-PER and ET-SAC-ERE through rl-zoo3's stock SAC (baselines/zoo.py) train exactly as baselines.train's."""
 
 import importlib
+import importlib.util
 from pathlib import Path
 
 import gymnasium as gym
@@ -70,9 +71,14 @@ def test_the_config_strings_name_the_method_buffer_and_callback(method):
     document = yaml.safe_load((REPO / "baselines" / "configs" / f"{method}.yml").read_text(encoding="utf-8"))
     settings = {key: document["default"][key] for key in ("replay_buffer_class", "callback")}
     assert settings == ZOO_SETTINGS[method]
-    # rl-zoo3 eval()s the buffer string in its exp_manager module and imports the callback by path
-    exp_manager = pytest.importorskip("rl_zoo3.exp_manager")
-    assert eval(settings["replay_buffer_class"], vars(exp_manager)) is buffer
+    # rl-zoo3 eval()s the buffer string in its exp_manager module (which imports importlib) and imports the callback
+    # by path. Its source is read, not imported: importing rl_zoo3 patches gymnasium's TimeLimit for the process.
+    spec = importlib.util.find_spec("rl_zoo3")
+    if spec is None:
+        pytest.skip("rl_zoo3 is not installed")
+    source = (Path(spec.origin).parent / "exp_manager.py").read_text(encoding="utf-8")
+    assert "\nimport importlib\n" in source
+    assert eval(settings["replay_buffer_class"], {"importlib": importlib}) is buffer
     module, _, name = settings["callback"].rpartition(".")
     assert getattr(importlib.import_module(module), name) is callback
     assert callback.algorithm is cls
