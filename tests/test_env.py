@@ -259,14 +259,15 @@ def test_rgb_array_render():
 
 
 def test_import_is_quiet_light_and_registers_everything():
+    """Light: no heavy package comes with ``import auvbench`` (its import time is a benchmark, not a test)."""
+    heavy = ("torch", "stable_baselines3", "matplotlib", "pandas", "onnxruntime", "ray")
     code = (
-        "import sys, time; t = time.perf_counter(); import auvbench; dt = time.perf_counter() - t;"
-        "import gymnasium as gym; assert 'torch' not in sys.modules, 'torch imported';"
-        f"assert all(i in gym.registry for i in {IDS!r}); sys.stderr.write(f'{{dt:.3f}}')"
+        "import sys; import auvbench; import gymnasium as gym;"
+        f"loaded = [m for m in {heavy!r} if m in sys.modules]; assert not loaded, loaded;"
+        f"assert all(i in gym.registry for i in {IDS!r})"
     )
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert result.stdout == ""
-    assert float(result.stderr) < 1.0
+    assert result.stdout == "" and result.stderr == ""
     assert auvbench.__version__
 
 
