@@ -223,7 +223,9 @@ def headline(runs: Sequence[MainRun]) -> list[str]:
             continue
         others = [m for m in methods() if m not in (best, BLIND_METHOD) and scores(runs, m, scenario).size]
         comparisons = " ".join(ordering(runs, best, other, scenario) for other in others)
-        lines.append(f"- **{name}, which method is best?** Highest mean: {label(best)}. {comparisons}".rstrip())
+        values = scores(runs, best, scenario)
+        top = f"{label(best)} ({values.mean():.2f} over {values.size} run{'s' if values.size > 1 else ''})"
+        lines.append(f"- **{name}, which method is best?** Highest mean: {top}. {comparisons}".rstrip())
     return lines
 
 

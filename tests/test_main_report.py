@@ -92,7 +92,8 @@ def test_the_report_and_its_figures_are_written(repo):
     assert "23 of 100 planned main-track runs are complete" in text
     assert "**RandomStatic-v2, does sensing matter?** ET-SAC-ERE 0.89 against ET-SAC-ERE (blind) 0.02" in text
     assert (
-        "**RandomStatic-v2, which method is best?** Highest mean: ET-SAC-ERE. ET-SAC-ERE 0.89 against ET-SAC 0.85"
+        "**RandomStatic-v2, which method is best?** Highest mean: ET-SAC-ERE (0.89 over 10 runs). "
+        "ET-SAC-ERE 0.89 against ET-SAC 0.85"
         in text
     )
     assert "**RandomDynamic-v2, does sensing matter?** ET-SAC-ERE against ET-SAC-ERE (blind): not enough" in text
