@@ -101,7 +101,9 @@ def test_every_reference_run_records_the_hyperparameters_the_configs_give_now():
     assert len(configs) >= 78
     for path in configs:
         recorded = yaml.safe_load(path.read_text(encoding="utf-8"))
-        resolved = load_hyperparameters(recorded["algo"], recorded["scenario"])
+        # a pilot with its own configs (the PPO probe) keeps them in a configs/ folder above its runs
+        own = next((d / "configs" for d in path.parents if (d / "configs").is_dir()), None)
+        resolved = load_hyperparameters(recorded["algo"], recorded["scenario"], *([own] if own else []))
         as_recorded = yaml.safe_load(yaml.safe_dump(resolved, sort_keys=False))
         assert as_recorded == recorded["hyperparameters"], path
         assert list(as_recorded) == list(recorded["hyperparameters"]), path
