@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from auvbench.statistics import percentile_interval, stratified_resample
+
 CONVERGENCE_WINDOW = 20
 """Episodes in the success window of ``steps_to_convergence`` (SPEC §7)."""
 CONVERGENCE_RATE = 0.8
@@ -342,13 +344,9 @@ def iqm_with_ci(
     if matrix.ndim != 2 or matrix.shape[0] == 0:
         raise ValueError(f"iqm_with_ci: scores must be a non-empty (runs x tasks) array, got {matrix.shape}")
     runs, tasks = matrix.shape
-    rng = np.random.default_rng(seed)
-    rows = rng.integers(0, runs, size=(reps, runs, tasks))
-    resampled = matrix[rows, np.arange(tasks)]  # (reps, runs, tasks)
+    resampled = stratified_resample(matrix, np.random.default_rng(seed), reps)  # (reps, runs, tasks)
     estimates = _iqm_rows(resampled.reshape(reps, runs * tasks))
-    tail = (1.0 - confidence) / 2.0 * 100.0
-    low, high = np.percentile(estimates, [tail, 100.0 - tail])
-    return iqm(matrix), (float(low), float(high))
+    return iqm(matrix), percentile_interval(estimates, confidence)
 
 
 @dataclass(frozen=True)

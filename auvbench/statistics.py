@@ -57,14 +57,15 @@ def _matrix(scores: np.ndarray | list, name: str = "scores") -> np.ndarray:
     return matrix
 
 
-def _resample(matrix: np.ndarray, rng: np.random.Generator, reps: int) -> np.ndarray:
+def stratified_resample(matrix: np.ndarray, rng: np.random.Generator, reps: int) -> np.ndarray:
     """``reps`` stratified resamples of a (runs, tasks) matrix: (reps, runs, tasks), runs drawn per task."""
     runs, tasks = matrix.shape
     rows = rng.integers(0, runs, size=(reps, runs, tasks))
     return matrix[rows, np.arange(tasks)]
 
 
-def _percentiles(estimates: np.ndarray, confidence: float) -> tuple[float, float]:
+def percentile_interval(estimates: np.ndarray, confidence: float) -> tuple[float, float]:
+    """The central ``confidence`` percentile interval of bootstrap estimates."""
     tail = (1.0 - confidence) / 2.0 * 100.0
     low, high = np.percentile(estimates, [tail, 100.0 - tail])
     return float(low), float(high)
@@ -75,8 +76,8 @@ def mean_with_ci(
 ) -> Interval:
     """Mean of a (runs x tasks) score matrix with its stratified percentile-bootstrap CI."""
     matrix = _matrix(scores)
-    resampled = _resample(matrix, np.random.default_rng(seed), reps)
-    low, high = _percentiles(resampled.mean(axis=(1, 2)), confidence)
+    resampled = stratified_resample(matrix, np.random.default_rng(seed), reps)
+    low, high = percentile_interval(resampled.mean(axis=(1, 2)), confidence)
     return Interval(float(matrix.mean()), low, high)
 
 
@@ -100,8 +101,8 @@ def probability_of_improvement(
     chunk = max(1, 4_000_000 // (a.shape[0] * b.shape[0] * a.shape[1]))
     for start in range(0, reps, chunk):
         n = min(chunk, reps - start)
-        estimates[start : start + n] = _improvement(_resample(a, rng, n), _resample(b, rng, n))
-    low, high = _percentiles(estimates, confidence)
+        estimates[start : start + n] = _improvement(stratified_resample(a, rng, n), stratified_resample(b, rng, n))
+    low, high = percentile_interval(estimates, confidence)
     return Interval(float(_improvement(a, b)), low, high)
 
 
@@ -132,7 +133,7 @@ def performance_profile(
     matrix = _matrix(scores)
     thresholds = np.linspace(0.0, 1.0, 101) if taus is None else np.asarray(taus, dtype=float)
     share = (matrix.ravel()[None, :] > thresholds[:, None]).mean(axis=1)
-    resampled = _resample(matrix, np.random.default_rng(seed), reps).reshape(reps, -1)
+    resampled = stratified_resample(matrix, np.random.default_rng(seed), reps).reshape(reps, -1)
     shares = np.stack([(resampled > tau).mean(axis=1) for tau in thresholds], axis=1)
     tail = (1.0 - confidence) / 2.0 * 100.0
     low, high = np.percentile(shares, [tail, 100.0 - tail], axis=0)

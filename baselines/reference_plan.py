@@ -158,15 +158,15 @@ def run_plan(out: Path, workers: int, runs: Sequence[PlannedRun] | None = None) 
 
 
 def steps_logged(monitor: Path) -> int:
-    """Env steps of the finished episodes of an SB3 Monitor CSV (the sum of its ``l`` column); 0 if none."""
+    """Env steps of the finished episodes of an SB3 Monitor CSV (the sum of its ``l`` column); 0 if none yet."""
+    from auvbench.metrics import read_monitor_csv
+
     if not monitor.is_file():
         return 0
-    with monitor.open(encoding="utf-8") as stream:
-        lines = stream.read().splitlines()[1:]
-    if not lines:
+    try:
+        return int(read_monitor_csv(monitor).lengths.sum())
+    except ValueError:  # no episode finished yet
         return 0
-    column = lines[0].split(",").index("l")
-    return sum(int(line.split(",")[column]) for line in lines[1:] if line)
 
 
 def status(out: Path) -> list[dict[str, Any]]:
