@@ -50,6 +50,7 @@ from auvbench.evaluate.loading import (
     MAX_TENSORS,
     AgentLoadError,
     LoadedAgent,
+    _one_line,
     is_onnx_path,
 )
 
@@ -120,11 +121,6 @@ class OnnxModel:
     observation_shape: tuple[int, ...]
     action_shape: tuple[int, ...]
     algo: str | None
-
-
-def _one_line(error: BaseException) -> str:
-    text = " ".join(str(error).split())
-    return f"{type(error).__name__}: {text[:300]}" if text else type(error).__name__
 
 
 def _require_modules(path: Path) -> None:
