@@ -107,8 +107,9 @@ def _move_obstacles(world: World, motions: list, dt: float) -> None:
     world.obstacle_velocities = velocities
 
 
-def reward_constants(config: RewardConfig) -> tuple[float, float, float, bool, float, float, float, float]:
-    """(k_t, k_o1, effective k_o2, charge unsafe once, unsafe, collision, out-of-bounds penalties, success bonus)."""
+def reward_constants(config: RewardConfig) -> tuple[float, float, float, bool, float, float, float, float, float]:
+    """(k_t, k_o1, effective k_o2, charge unsafe once, unsafe, collision, out-of-bounds penalties, success bonus,
+    k_p)."""
     return (
         config.k_t,
         config.k_o1,
@@ -118,6 +119,7 @@ def reward_constants(config: RewardConfig) -> tuple[float, float, float, bool, f
         config.collision_penalty,
         config.out_of_bounds_penalty,
         config.success_bonus,
+        config.k_p,
     )
 
 
@@ -189,10 +191,11 @@ def fused_step(
     out_of_bounds = not (x_min <= x <= x_max and y_min <= y <= y_max)
     rho_t = hypot(tx - x, ty - y)
     success = rho_t <= target_radius
-    world.events = StepEvents(distances, collision, out_of_bounds, success, unsafe, entered)
+    approach = world.events.target_distance - rho_t
+    world.events = StepEvents(distances, collision, out_of_bounds, success, unsafe, entered, rho_t, approach)
     world.min_distances = minima
     # reward.reward_terms (Eq. 10-15).
-    k_t, k_o1, k_o2, charge_once, unsafe_penalty, collision_penalty, out_of_bounds_penalty, success_bonus = rewards
+    k_t, k_o1, k_o2, charge_once, unsafe_penalty, collision_penalty, out_of_bounds_penalty, success_bonus, k_p = rewards
     desired = atan2(ty - y, tx - x)  # Eq. 4
     r_t = -k_t * (rho_t / target_scale + abs(pc.wrap_angle(psi - desired)) / _PI)
     r_o = 0.0
@@ -208,6 +211,7 @@ def fused_step(
         "collision": collision_penalty if collision else 0.0,
         "out_of_bounds": out_of_bounds_penalty if out_of_bounds else 0.0,
         "success": success_bonus if is_success else 0.0,
+        "progress": k_p * approach,  # reward.progress_reward
     }
     # EventTriggeredObservation.observe: header (Eq. 4) and the nearest detected slots, clipped to [-1, 1].
     if len(slot_values) > 1:

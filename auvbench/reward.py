@@ -31,8 +31,9 @@ class RewardConfig:
     """Coefficients of Eq. 11-15 (paper values as defaults) and the named interpretations.
 
     ``mode="plain"`` switches the event trigger of Eq. 14 off (``k_o2 = 0``): the ablation the paper never ran.
-    ``unsafe_penalty_mode``: "once" charges ``unsafe_penalty`` on each entry into an unsafe zone
-    (interpretation of Eq. 15's ``1 < rho < 3`` event), "per_step" on every step spent inside one.
+    ``k_p`` weighs the progress term, which is not in the paper (0 for every paper scenario): see
+    :func:`progress_reward`. ``unsafe_penalty_mode``: "once" charges ``unsafe_penalty`` on each entry into an
+    unsafe zone (interpretation of Eq. 15's ``1 < rho < 3`` event), "per_step" on every step spent inside one.
     """
 
     mode: str = "et"
@@ -44,6 +45,7 @@ class RewardConfig:
     out_of_bounds_penalty: float = -20.0  # leaving the arena (interpretation: same as a collision)
     success_bonus: float = 15.0  # Eq. 15, reaching the target
     unsafe_penalty_mode: str = "once"
+    k_p: float = 0.0  # progress coefficient per metre of approach to the target (not in the paper)
 
     def __post_init__(self) -> None:
         if self.mode not in REWARD_MODES:
@@ -52,7 +54,7 @@ class RewardConfig:
             raise ValueError(
                 f"unsafe_penalty_mode must be one of {UNSAFE_PENALTY_MODES}, got {self.unsafe_penalty_mode!r}"
             )
-        for name in ("k_t", "k_o1", "k_o2"):
+        for name in ("k_t", "k_o1", "k_o2", "k_p"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"reward coefficient {name} must be finite and >= 0, got {value!r}")
@@ -103,6 +105,17 @@ def obstacle_reward(k_o: float, rho_bar_o: float, alpha_bar_o: float) -> float:
     return -k_o * ((1.0 - rho_bar_o) + (1.0 - abs(alpha_bar_o)))
 
 
+def progress_reward(k_p: float, approach: float) -> float:
+    """Not in the paper: ``r_p = k_p (rho_t(before) - rho_t(after))``, the step's approach to the target in m.
+
+    Potential-based shaping (Ng, Harada & Russell, ICML 1999) with the potential ``-k_p rho_t`` and a discount of
+    1: it sums to ``k_p`` times the distance gained over the episode, so an episode that gets farther along before
+    it ends always earns more. Eq. 11 alone pays a constant cost per step, so on a long route crashing at the first
+    wall returns more than passing it and crashing at the second; the random scenarios from v3 on set ``k_p``.
+    """
+    return k_p * approach
+
+
 def event_reward(
     config: RewardConfig,
     *,
@@ -122,9 +135,10 @@ def event_reward(
     }
 
 
-TERM_NAMES = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success")
+TERM_NAMES = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success", "progress")
 """The names of the reward terms, in the order of :func:`reward_terms` (the ``reset`` info gives each as 0.0, so
-every info carries the same keys)."""
+every info carries the same keys). ``progress`` comes last: with ``k_p = 0`` it adds 0.0 to Eq. 16's sum, which
+leaves every earlier reward's float unchanged."""
 
 
 def total_reward(terms: dict[str, float]) -> float:
@@ -133,7 +147,7 @@ def total_reward(terms: dict[str, float]) -> float:
 
 
 def reward_terms(config: RewardConfig, world: World) -> dict[str, float]:
-    """Every named term of Eq. 11, 13 and 15 for the world's state after a step.
+    """Every named term of Eq. 11, 13 and 15 (and the progress term) for the world's state after a step.
 
     The obstacle term uses the nearest detected obstacle by surface distance (the paper's single slot) with the
     true geometry; sensor noise only affects what the agent observes.
@@ -172,4 +186,5 @@ def reward_terms(config: RewardConfig, world: World) -> dict[str, float]:
             out_of_bounds=events.out_of_bounds,
             success=events.success and not events.collision,
         ),
+        "progress": progress_reward(config.k_p, events.approach),
     }

@@ -46,6 +46,7 @@ from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation, blind_out
+from auvbench.reward import TERM_NAMES
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig, draw_arrays
 from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
@@ -60,7 +61,6 @@ _STATIC_FIELDS = (
     "length", "speed", "target", "target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range",
     "current", "range_std", "bearing_std", "failure_step", "failure_stuck", "failure_factor",
 )  # fmt: skip
-_TERM_NAMES = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success")  # Eq. 16's order
 
 
 def _wrap(angle: np.ndarray) -> np.ndarray:
@@ -206,6 +206,8 @@ class AUVVectorEnv(VectorEnv):
         self.obstacle_distances = np.full((n, k), _FAR)
         self.detected = np.zeros((n, k), dtype=bool)
         self.in_unsafe_zone = np.zeros((n, k), dtype=bool)
+        self.target_distance = np.zeros(n)  # rho_t after the last step, m
+        self._approach = np.zeros(n)  # rho_t before the last step less after it, m
         self._flags = np.zeros((n, 3), dtype=bool)
         # Inside the target circle is "success" here; info's is_success also needs no collision.
         self.collision, self.out_of_bounds, self.success = self._flags[:, 0], self._flags[:, 1], self._flags[:, 2]
@@ -231,6 +233,7 @@ class AUVVectorEnv(VectorEnv):
                 config.collision_penalty,
                 config.out_of_bounds_penalty,
                 config.success_bonus,
+                config.k_p,
             ]
         )
         self._sonar_angles = (
@@ -319,7 +322,7 @@ class AUVVectorEnv(VectorEnv):
         self.in_unsafe_zone[indices] = False
         if self._post_step is not None:  # events and the first observation (into self._observations)
             self.min_distances[indices] = np.inf
-            self._compiled_post_step(indices, np.zeros((6, self.num_envs)), np.zeros(self.num_envs))
+            self._compiled_post_step(indices, np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs))
             return
         self._events(indices)
         self.min_distances[indices] = np.where(self._static["mask"][indices], self.obstacle_distances[indices], np.nan)
@@ -391,15 +394,15 @@ class AUVVectorEnv(VectorEnv):
         self._move_obstacles()
         self.steps += 1
         if self._post_step is not None:
-            term_rows, rewards = np.zeros((6, self.num_envs)), np.zeros(self.num_envs)
+            term_rows, rewards = np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs)
             self._compiled_post_step(np.flatnonzero(active), term_rows, rewards)
-            terms = dict(zip(_TERM_NAMES, term_rows))
+            terms = dict(zip(TERM_NAMES, term_rows))
         else:
             entered = self._events(slice(None))
             self.min_distances = np.minimum(self.min_distances, self.obstacle_distances)
             terms = self._reward_terms(entered)
             rewards = terms["target"] + terms["obstacle"] + terms["unsafe"] + terms["collision"]
-            rewards = rewards + terms["out_of_bounds"] + terms["success"]
+            rewards = rewards + terms["out_of_bounds"] + terms["success"] + terms["progress"]
         terminated = self.collision | self.success | self.out_of_bounds
         truncated = self.steps >= self.max_episode_steps
         ended = terminated | truncated
@@ -461,6 +464,7 @@ class AUVVectorEnv(VectorEnv):
             self.reward_config.unsafe_penalty_mode == "once",
             oracle,
             self.in_unsafe_zone,
+            self.target_distance,
             self.min_distances,
             self.obstacle_distances,
             self.detected,
@@ -546,7 +550,10 @@ class AUVVectorEnv(VectorEnv):
         self.in_unsafe_zone[rows] = unsafe
         self.collision[rows] = ((distances <= s["collision_radius"][rows]) & mask).any(axis=1)
         self.out_of_bounds[rows] = ~((arena[:, 0] <= x) & (x <= arena[:, 1]) & (arena[:, 2] <= y) & (y <= arena[:, 3]))
-        self.success[rows] = np.hypot(target[:, 0] - x, target[:, 1] - y) <= s["target_radius"][rows]
+        rho_t = np.hypot(target[:, 0] - x, target[:, 1] - y)
+        self.success[rows] = rho_t <= s["target_radius"][rows]
+        self._approach[rows] = self.target_distance[rows] - rho_t  # meaningless at a reset, where no term is paid
+        self.target_distance[rows] = rho_t
         return entered
 
     def _reward_terms(self, entered: np.ndarray) -> dict[str, np.ndarray]:
@@ -577,6 +584,7 @@ class AUVVectorEnv(VectorEnv):
             "collision": np.where(self.collision, config.collision_penalty, 0.0),
             "out_of_bounds": np.where(self.out_of_bounds, config.out_of_bounds_penalty, 0.0),
             "success": np.where(self.success & ~self.collision, config.success_bonus, 0.0),
+            "progress": config.k_p * self._approach,
         }
 
     # Observation -------------------------------------------------------------------------------------------
@@ -724,7 +732,7 @@ class AUVVectorEnv(VectorEnv):
             detected=self.detected & mask,
             in_unsafe_zone=self.in_unsafe_zone & mask,
         )
-        for name in _TERM_NAMES:
+        for name in TERM_NAMES:
             info[REWARD_PREFIX + name] = terms[name].copy() if terms else np.zeros(self.num_envs)
         info["min_distance"] = minima
         info["min_clearance"] = minima - np.where(mask, s["radius"], np.nan)

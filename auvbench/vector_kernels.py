@@ -46,15 +46,16 @@ def post_step(
     noise: np.ndarray,  # (N, K, 2) range and bearing noise already scaled by their std (zero if none)
     range_noisy: np.ndarray,  # (N,) range noise on
     bearing_noisy: np.ndarray,  # (N,) bearing noise on
-    coefficients: np.ndarray,  # k_t, k_o1, effective k_o2, unsafe, collision, out-of-bounds, success
+    coefficients: np.ndarray,  # k_t, k_o1, effective k_o2, unsafe, collision, out-of-bounds, success, k_p
     charge_once: bool,  # unsafe_penalty_mode == "once"
     oracle: bool,  # oracle observation (every obstacle visible) instead of et
     in_unsafe: np.ndarray,  # (N, K) in: E_r of the last step; out: this step's
+    target_distance: np.ndarray,  # (N,) in: rho_t of the last step; out: this step's (the progress term's approach)
     min_distances: np.ndarray,  # (N, K) running minimum, updated (set +inf first to start it)
     distances: np.ndarray,  # (N, K) out: centre distances (NaN in padded slots)
     detected: np.ndarray,  # (N, K) out: E_d with the true distance (Eq. 5)
     flags: np.ndarray,  # (N, 3) out: collision, out_of_bounds, success (inside the target circle)
-    terms: np.ndarray,  # (6, N) out: target, obstacle, unsafe, collision, out_of_bounds, success
+    terms: np.ndarray,  # (7, N) out: reward.TERM_NAMES (target, obstacle, unsafe, collision, ..., progress)
     rewards: np.ndarray,  # (N,) out: the sum of the terms (Eq. 16)
     observations: np.ndarray,  # (N, 4 + 2 slots) float32 out
     keys: np.ndarray,  # (K, 2) scratch
@@ -117,13 +118,16 @@ def post_step(
         out_of_bounds = not (arena[i, 0] <= x <= arena[i, 1] and arena[i, 2] <= y <= arena[i, 3])
         tx = target[i, 0]
         ty = target[i, 1]
-        success = math.hypot(tx - x, ty - y) <= target_radius[i]
+        rho_t = math.hypot(tx - x, ty - y)
+        success = rho_t <= target_radius[i]
+        approach = target_distance[i] - rho_t  # meaningless at a reset, where no term is paid
+        target_distance[i] = rho_t
         flags[i, 0] = collision
         flags[i, 1] = out_of_bounds
         flags[i, 2] = success
-        # Reward, Eq. 11, 13-16.
+        # Reward, Eq. 11, 13-16 and the progress term.
         desired = math.atan2(ty - y, tx - x)
-        rho_bar_t = math.hypot(tx - x, ty - y) / target_scale[i]
+        rho_bar_t = rho_t / target_scale[i]
         r_t = -k_t * (rho_bar_t + abs(wrap(psi - desired)) / _PI)
         r_o = 0.0
         if nearest >= 0:
@@ -138,13 +142,15 @@ def post_step(
         r_c = coefficients[4] if collision else 0.0
         r_b = coefficients[5] if out_of_bounds else 0.0
         r_s = coefficients[6] if success and not collision else 0.0
+        r_p = coefficients[7] * approach
         terms[0, i] = r_t
         terms[1, i] = r_o
         terms[2, i] = r_u
         terms[3, i] = r_c
         terms[4, i] = r_b
         terms[5, i] = r_s
-        rewards[i] = r_t + r_o + r_u + r_c + r_b + r_s
+        terms[6, i] = r_p
+        rewards[i] = r_t + r_o + r_u + r_c + r_b + r_s + r_p
         # Observation: header (Eq. 4), then the nearest slots sorted by (distance, bearing).
         observations[i, 0] = psi / _PI
         observations[i, 1] = desired / _PI

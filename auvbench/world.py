@@ -65,6 +65,8 @@ class StepEvents:
     success: bool
     unsafe: list[bool]  # E_r per obstacle (Eq. 12)
     entered_unsafe: bool  # an unsafe zone was entered this step
+    target_distance: float  # rho_t after the step: distance from the target's centre, m
+    approach: float  # rho_t before the step less rho_t after it, m (0 at reset)
 
 
 class World:
@@ -84,7 +86,7 @@ class World:
         self.steps = 0
         self._pending_commands: deque[float] = deque([0.0] * layout.perturbations.action_delay)
         self._stuck_command: float | None = None
-        self.events = self._events(previous_unsafe=[False] * len(layout.obstacles))
+        self.events = self._events(previous_unsafe=[False] * len(layout.obstacles), previous_target_distance=None)
         self.min_distances = list(self.events.distances)
 
     def scripted_velocities(self) -> list[tuple[float, float]]:
@@ -149,24 +151,27 @@ class World:
     def update_events(self) -> StepEvents:
         """Last part: count the step, detect its events (SPEC §4) and update the running minima."""
         self.steps += 1
-        self.events = self._events(previous_unsafe=self.events.unsafe)
+        self.events = self._events(self.events.unsafe, self.events.target_distance)
         self.min_distances = [min(a, b) for a, b in zip(self.min_distances, self.events.distances)]
         return self.events
 
-    def _events(self, previous_unsafe: list[bool]) -> StepEvents:
+    def _events(self, previous_unsafe: list[bool], previous_target_distance: float | None) -> StepEvents:
         # The step's hot path: locals and positional arguments (the fields in StepEvents' order) save lookups.
         vehicle, layout, hypot = self.vehicle, self.layout, math.hypot
         x, y = vehicle[0], vehicle[1]
         distances = [hypot(px - x, py - y) for px, py in self.obstacle_positions]
         unsafe = list(map(operator.le, distances, self.unsafe_radii))
         tx, ty = layout.target
+        rho_t = hypot(tx - x, ty - y)
         return StepEvents(
             distances,
             any(map(operator.le, distances, self.collision_radii)),  # collision
             not layout.arena.contains(x, y),  # out_of_bounds
-            hypot(tx - x, ty - y) <= layout.target_radius,  # success
+            rho_t <= layout.target_radius,  # success
             unsafe,
             any(map(operator.gt, unsafe, previous_unsafe)),  # entered_unsafe: now and not before
+            rho_t,
+            0.0 if previous_target_distance is None else previous_target_distance - rho_t,
         )
 
     @property

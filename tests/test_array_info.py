@@ -12,7 +12,7 @@ IDS = [
     "auvbench/RandomDynamic-v0",
     "auvbench/RandomStatic-v1",
 ]
-TERMS = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success")
+TERMS = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "success", "progress")
 
 
 def episode(env: gym.Env, seed: int, steps: int = 400) -> list[tuple]:

@@ -81,7 +81,9 @@ def test_info_keys_and_final_minima(env_id):
     assert final["min_distance"] == pytest.approx(
         [min(s[4]["obstacle_distances"][i] for s in steps) for i in range(n)]
     )
-    assert set(final["reward_terms"]) == {"target", "obstacle", "unsafe", "collision", "out_of_bounds", "success"}
+    assert set(final["reward_terms"]) == {
+        "target", "obstacle", "unsafe", "collision", "out_of_bounds", "success", "progress"
+    }
     assert sum(final["reward_terms"].values()) == pytest.approx(steps[-1][1])
 
 

@@ -63,6 +63,7 @@ def test_fused_step_equals_reference_on_every_id(env_id):
     [
         {"obstacle_slots": 3, "reward": "plain"},
         {"reward_coefficients": {"unsafe_penalty_mode": "per_step", "k_t": 0.7}},
+        {"reward_coefficients": {"k_p": 0.8}},
         {"dynamics": "nomoto", "current": (0.2, -1.0)},
         {"action_delay": 2, "rudder_failure": {"step": 20, "kind": "stuck"}},
         {"rudder_failure": {"step": 10, "kind": "weakened", "factor": 0.3}, "sensor_range": 12.0},

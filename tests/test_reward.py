@@ -2,6 +2,8 @@
 
 import math
 
+import gymnasium as gym
+import numpy as np
 import pytest
 
 from auvbench.dynamics import get_model
@@ -11,6 +13,7 @@ from auvbench.reward import (
     normalised_target_distance,
     obstacle_gain,
     obstacle_reward,
+    progress_reward,
     reward_terms,
     target_reward,
     total_reward,
@@ -69,7 +72,7 @@ def test_total_reward_is_the_sum():
 def _world_with_vehicle_at(x: float, y: float, psi: float) -> World:
     world = World(get("SingleObstacle").layout(0), get_model("remus100"))
     world.vehicle = world.vehicle._replace(x=x, y=y, psi=psi)
-    world.events = world._events(previous_unsafe=[False])
+    world.events = world._events(previous_unsafe=[False], previous_target_distance=None)
     return world
 
 
@@ -107,3 +110,36 @@ def test_reward_config_errors_name_the_field():
         RewardConfig(k_o2=-1.0)
     with pytest.raises(TypeError, match="k_o3"):
         RewardConfig.from_any({"k_o3": 1.0})
+
+
+def test_progress_term_is_the_approach_times_k_p():
+    """The progress term (not in the paper): k_p (rho_t before - rho_t after); 54 m -> 53 m with k_p 2 pays 2."""
+    assert progress_reward(2.0, 54.0 - 53.0) == 2.0
+    assert progress_reward(0.0, -0.75) == 0.0
+    world = _world_with_vehicle_at(41.0, 0.0, 0.0)  # 54 m from the target (95, 0)
+    world.vehicle = world.vehicle._replace(x=42.0)
+    world.events = world._events(world.events.unsafe, world.events.target_distance)
+    assert world.events.target_distance == 53.0 and world.events.approach == 1.0
+    assert reward_terms(RewardConfig(k_p=2.0), world)["progress"] == 2.0
+    assert reward_terms(RewardConfig(), world)["progress"] == 0.0  # the paper's reward has no progress term
+
+
+def test_progress_terms_of_an_episode_sum_to_the_distance_gained():
+    """Potential-based: the per-step terms telescope to k_p (rho_t at the start - rho_t at the end)."""
+    env = gym.make("auvbench/RandomStatic-v2", reward_coefficients={"k_p": 0.5})
+    _, info = env.reset(seed=3)
+    tx, ty = env.unwrapped.layout.target
+    start = math.hypot(tx - info["position"][0], ty - info["position"][1])
+    total = 0.0
+    for _ in range(60):
+        _, _, terminated, truncated, info = env.step(np.array([0.3], dtype=np.float32))
+        total += info["reward_terms"]["progress"]
+        if terminated or truncated:
+            break
+    end = math.hypot(tx - info["position"][0], ty - info["position"][1])
+    assert total == pytest.approx(0.5 * (start - end), abs=1e-9)
+
+
+def test_negative_progress_coefficient_is_refused():
+    with pytest.raises(ValueError, match=r"k_p must be finite and >= 0, got -1\.0"):
+        RewardConfig(k_p=-1.0)

@@ -60,6 +60,8 @@ def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **
                 expected = (reward, term, trunc)
                 for key in ("is_success", "collision", "out_of_bounds", "unsafe"):
                     assert info[key][i] == single_info[key], (t, i, key)
+                for name, value in single_info["reward_terms"].items():  # every term by name, not only the sum
+                    assert info["reward_terms"][name][i] == pytest.approx(value, abs=TOLERANCE), (t, i, name)
                 if term or trunc:
                     episodes_ended += 1
                     count = len(single_info["min_distance"])
@@ -89,6 +91,7 @@ def test_batch_equals_single_env_on_every_id(env_id, post_step_path):
         ("auvbench/RandomDynamicHard-v0", {"observation": "sonar", "sonar_rays": 8}),
         ("auvbench/RandomStatic-v0", {"obstacle_slots": 3, "dynamics": "nomoto", "reward": "plain"}),
         ("auvbench/MultiObstacle-v0", {"reward_coefficients": {"unsafe_penalty_mode": "per_step", "k_o2": 0.5}}),
+        ("auvbench/RandomDynamic-v2", {"reward_coefficients": {"k_p": 0.8}}),
         (
             "auvbench/MultiObstacle-v0",
             {"sensor_noise": (0.3, 0.05), "action_delay": 2, "rudder_failure": {"step": 30, "kind": "stuck"}},
