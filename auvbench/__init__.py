@@ -6,7 +6,7 @@ and imports no torch.
 
 from auvbench.registration import register_envs
 
-__version__ = "0.3.0"
+__version__ = "0.4.0"
 
 register_envs()
 

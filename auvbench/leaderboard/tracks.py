@@ -2,10 +2,12 @@
 
 Every registered scenario version belongs to one track (``Scenario.track``):
 
-* ``main``: the newest random scenarios (v2), where a route that never reads an obstacle fails. Each shows two
+* ``main``: the newest random scenarios (v3), where a route that never reads an obstacle fails. Each shows two
   reference lines measured on its 1,000 held-out layouts by ``python -m auvbench.properties``
   (``docs/scenario_properties.json``): the best blind route's success and the privileged controller's.
 * ``paper``: the paper's fixed layouts, the reproduction track: a memorised route solves them.
+* ``v2-random``: v3's walls closer together and the paper's reward without the progress term, frozen: too
+  little room to turn between walls, and a reward that paid for crashing early.
 * ``v1-random``: v2's layouts with a shorter sensor range, fewer slots and a 1 m target, frozen: their default
   observation cannot show a wall's gap in time.
 * ``v0-random``: the first random scenarios, frozen: a fixed detour solves most of their layouts.
@@ -36,7 +38,7 @@ class Track:
 TRACKS = (
     Track(
         "main",
-        "Main track: the v2 random scenarios",
+        "Main track: the v3 random scenarios",
         "Random start, heading and target; three walls with one gap each at a random place. A route that never "
         "reads an obstacle fails here, so success measures avoidance. Reference lines: the best of the blind "
         "routes (chosen on training seeds) and the privileged scripted controller, on the 1,000 held-out layouts.",
@@ -48,9 +50,17 @@ TRACKS = (
         "they do not rank avoidance.",
     ),
     Track(
+        "v2-random",
+        "v2 random scenarios (frozen)",
+        "The main track's walls 10-18 m closer together, without the progress term. A gap up to 24 m across from "
+        "the last took all the room between two walls to reach at full rudder, and the reward paid more for "
+        "crashing at the first wall than for passing it and crashing at the next: ET-SAC-ERE reached 0.09-0.10 "
+        "held-out success in 150k steps. Kept registered, with the reference runs trained on them.",
+    ),
+    Track(
         "v1-random",
         "v1 random scenarios (frozen)",
-        "The main track's layouts seen with a 25 m sensor and 4 obstacle slots, and a 1 m target. From 20 m before "
+        "v2's layouts seen with a 25 m sensor and 4 obstacle slots, and a 1 m target. From 20 m before "
         "a wall the default observation shows the gap's two flanking obstacles on only 41-60% of the walls, so a "
         "reactive policy cannot tell where to turn; v2 fixes the observation. Kept registered, without entries.",
     ),

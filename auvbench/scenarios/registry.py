@@ -27,7 +27,7 @@ class Scenario:
     fixed: ScenarioSpec | None = None
     random: RandomLayoutConfig | BarrierLayoutConfig | None = None
     observation_slots: int = 1  # the et observation's default obstacle_slots (the paper's is 1)
-    track: str = "paper"  # leaderboard track: "main", "paper" (reproduction), "v1-random" or "v0-random" (frozen)
+    track: str = "paper"  # leaderboard track: "main", "paper" (reproduction); frozen: "v2-random", "v1-random", ...
     reward_defaults: tuple[tuple[str, float], ...] = ()  # RewardConfig fields this scenario sets by default
 
     def __post_init__(self) -> None:
@@ -179,11 +179,45 @@ def _v2(v1: Scenario) -> Scenario:
         description=v1.description.replace("-v1", "-v2"),
         random=replace(v1.random, **_V2_LAYOUT),
         observation_slots=_V2_SLOTS,
-        track="main",
+        track="v2-random",
     )
 
 
 _SCENARIOS = _SCENARIOS + tuple(_v2(s) for s in _SCENARIOS if s.version == 1)
+
+# v3 of the main track: v2's walls, gaps, plugs and movers drawn from the same uniforms, set 10-18 m farther
+# apart, and a reward that pays for getting farther along. v2's learnability pilot (ET-SAC-ERE, 150k env steps)
+# reached 0.09-0.10 held-out success against 0.00 for its blind twin, for two reasons that are not sensing:
+# * room: a gap lies up to 24 m across from the previous one, and an S-turn of 24 m at the REMUS 100's 17 m
+#   full-rudder radius takes about 32 m along x (sqrt(4 R d - d^2)), all of the ~30 m between one wall's 13-16 m
+#   thick obstacles and the next: only a near-perfect full-rudder manoeuvre got through. 60-66 m between walls
+#   (first wall 55-60 m from the start) leaves 45-50 m;
+# * reward: Eq. 11 costs about 0.25 a step, so passing a wall and crashing at the next returned less than crashing
+#   at the first. The progress term (reward.progress_reward, k_p = 1 per metre) makes an episode that gets
+#   farther along always earn more.
+_V3_LAYOUT = {
+    "arena": (-10.0, 250.0, -32.0, 32.0),
+    "first_barrier_x": (55.0, 60.0),
+    "barrier_spacing": (60.0, 66.0),
+    "target_x": (222.0, 232.0),
+    "max_episode_steps": 500,
+}
+_V3_REWARD = (*_V1_REWARD, ("k_p", 1.0))
+
+
+def _v3(v2: Scenario) -> Scenario:
+    assert isinstance(v2.random, BarrierLayoutConfig)
+    return replace(
+        v2,
+        version=3,
+        description=v2.description.replace("-v2", "-v3"),
+        random=replace(v2.random, **_V3_LAYOUT),
+        reward_defaults=_V3_REWARD,
+        track="main",
+    )
+
+
+_SCENARIOS = _SCENARIOS + tuple(_v3(s) for s in _SCENARIOS if s.version == 2)
 
 _BY_VERSIONED_NAME = {s.versioned_name: s for s in _SCENARIOS}
 _LATEST = {s.name: s for s in sorted(_SCENARIOS, key=lambda s: s.version)}
@@ -201,14 +235,28 @@ _V2_WHY = (
     "ones on only 41-60% of the walls), and 32 of the 42 pilot episodes that got past the last wall then missed the "
     "1 m target circle, a test of homing precision rather than avoidance. v1 stays registered and frozen."
 )
-_WHY = {0: ["v0: initial release (auvbench 0.1.0)."], 1: [_V1_WHY], 2: [_V1_WHY, _V2_WHY]}
+_V3_WHY = (
+    "v3 (auvbench 0.4.0): v2's walls 10-18 m farther apart (60-66 m, the first 55-60 m from the start, the target "
+    "222-232 m along, 500 steps) and a progress term in the reward (k_p = 1 per metre of approach to the target). "
+    "v2's learnability pilot reached 0.09-0.10 held-out success: a gap up to 24 m across from the last took an "
+    "S-turn of about 32 m along at full rudder, all the room between two walls, and Eq. 11's cost per step made "
+    "passing a wall and crashing at the next pay less than crashing at the first. v2 stays registered and frozen."
+)
+_WHY = {
+    0: ["v0: initial release (auvbench 0.1.0)."],
+    1: [_V1_WHY],
+    2: [_V1_WHY, _V2_WHY],
+    3: [_V1_WHY, _V2_WHY, _V3_WHY],
+}
 VERSION_HISTORY: dict[str, list[str]] = {s.versioned_name: _WHY[s.version] for s in _SCENARIOS}
 """Per versioned name, what each version changed."""
 
 PAPER_SCENARIOS = ("SingleObstacle-v0", "MultiObstacle-v0", "DynamicObstacle-v0")
 RANDOM_SCENARIOS = ("RandomStatic-v0", "RandomDynamic-v0")
-MAIN_TRACK = ("RandomStatic-v2", "RandomDynamic-v2", "RandomStaticHard-v2", "RandomDynamicHard-v2")
+MAIN_TRACK = ("RandomStatic-v3", "RandomDynamic-v3", "RandomStaticHard-v3", "RandomDynamicHard-v3")
 """The leaderboard's main track: the newest random scenarios, which a blind route cannot solve."""
+V2_RANDOM = ("RandomStatic-v2", "RandomDynamic-v2", "RandomStaticHard-v2", "RandomDynamicHard-v2")
+"""The v2 random scenarios, frozen: too little room between walls, and a reward that paid for crashing early."""
 V1_RANDOM = ("RandomStatic-v1", "RandomDynamic-v1", "RandomStaticHard-v1", "RandomDynamicHard-v1")
 """The v1 random scenarios, frozen: their default observation cannot show a wall's gap in time."""
 

@@ -17,7 +17,13 @@ from typing import Any
 from auvbench.scenarios.registry import get, names
 
 PROPERTIES_FILE = Path(__file__).resolve().parents[2] / "docs" / "scenario_properties.json"
-TRACKS = {"main": "main", "paper": "paper", "v1-random": "v1 (frozen)", "v0-random": "v0 (frozen)"}
+TRACKS = {
+    "main": "main",
+    "paper": "paper",
+    "v2-random": "v2 (frozen)",
+    "v1-random": "v1 (frozen)",
+    "v0-random": "v0 (frozen)",
+}
 
 
 def _properties() -> dict[str, Any]:

@@ -3,7 +3,8 @@
 # 150,000 env steps per run, then scored on the first 100 held-out seeds (leaderboard/reference/pilot/score.sh).
 #   runs/  RandomStatic-v1 (the first pilot, which led to v2; paper-reward/ holds an earlier seed-0 pair trained
 #          before v1 set collision and out-of-bounds penalties of -100: both twins learned to crash at wall 1);
-#   v2/    RandomStatic-v2, with the held-out curve (100 test seeds every 10,000 env steps, heldout.csv).
+#   v2/    RandomStatic-v2, with the held-out curve (100 test seeds every 10,000 env steps, heldout.csv);
+#   v3/    RandomStatic-v3 (room between walls and the progress term), with the held-out curve.
 # Resumable: a finished run is skipped, an interrupted one resumes from its checkpoint. Four workers per pilot
 # (two sighted, two blind) on however many cores there are.
 set -euo pipefail
@@ -29,3 +30,9 @@ for seed in 0 1; do
     done
 done
 wait
+for seed in 0 1; do
+    for kind in et blind; do
+        run RandomStatic-v3 "$pilot/v3" "$seed" "$kind" --heldout-every 10000 > "$pilot/v3.$kind$seed.log" 2>&1 &
+    done
+    wait
+done
