@@ -5,8 +5,10 @@
 #          before v1 set collision and out-of-bounds penalties of -100: both twins learned to crash at wall 1);
 #   v2/    RandomStatic-v2, with the held-out curve (100 test seeds every 10,000 env steps, heldout.csv);
 #   v3/    RandomStatic-v3 (room between walls and the progress term), with the held-out curve.
-# Resumable: a finished run is skipped, an interrupted one resumes from its checkpoint. Four workers per pilot
-# (two sighted, two blind) on however many cores there are.
+# Resumable: a finished run is skipped, an interrupted one resumes from its checkpoint. The v1 and v2 pilots run
+# four workers at a time (two sighted, two blind), the v3 pilot two (one seed's pair).
+#   bash leaderboard/reference/pilot/run_pilot.sh          # every pilot
+#   bash leaderboard/reference/pilot/run_pilot.sh v3       # one of runs, v2, v3
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 pilot=leaderboard/reference/pilot
@@ -18,19 +20,21 @@ run() {  # scenario, out, seed, "et" or "blind", extra options...
     OMP_NUM_THREADS=1 python -m baselines.train --algo et-sac-ere --scenario "auvbench/$scenario" --seed "$seed" \
         --out "$out" --timesteps 150000 --checkpoint-every 50 --no-evaluate "${extra[@]}"
 }
-for seed in 0 1; do
+wanted=${1:-all}
+want() { [ "$wanted" = all ] || [ "$wanted" = "$1" ]; }
+want runs && for seed in 0 1; do
     for kind in et blind; do
         run RandomStatic-v1 "$pilot/runs" "$seed" "$kind" > "$pilot/runs.$kind$seed.log" 2>&1 &
     done
 done
 wait
-for seed in 0 1; do
+want v2 && for seed in 0 1; do
     for kind in et blind; do
         run RandomStatic-v2 "$pilot/v2" "$seed" "$kind" --heldout-every 10000 > "$pilot/v2.$kind$seed.log" 2>&1 &
     done
 done
 wait
-for seed in 0 1; do
+want v3 && for seed in 0 1; do
     for kind in et blind; do
         run RandomStatic-v3 "$pilot/v3" "$seed" "$kind" --heldout-every 10000 > "$pilot/v3.$kind$seed.log" 2>&1 &
     done
