@@ -2,7 +2,7 @@
 
 A benchmark task tests avoidance only if not looking at the obstacles loses. This module ships the family of
 blind routes that a scenario must defeat (SPEC §5: the best of them succeeds on at most 5% of the held-out
-layouts of a v1 or v2 random scenario):
+layouts of a v1, v2 or v3 random scenario):
 
 * a route is a polyline in the **start-to-target frame** (along: fraction of the start-target distance;
   lateral: metres to starboard of the start-target line), ending at the target;
@@ -11,7 +11,7 @@ layouts of a v1 or v2 random scenario):
 * the family (:data:`ROUTES`, 61 routes): straight, single bends to either side, wide boxes out to the
   arena edge, zig-zags and two-level offsets.
 
-``python -m auvbench.blind --scenario auvbench/RandomStatic-v2`` scores every route on training seeds,
+``python -m auvbench.blind --scenario auvbench/RandomStatic-v3`` scores every route on training seeds,
 picks the best and prints its training and held-out success. The learned-agent control is the observation
 ``observation="blind"`` (:class:`auvbench.observations.BlindObservation`).
 """
@@ -167,7 +167,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m auvbench.blind",
         description="Choose the best blind route of the shipped family on training seeds; print its held-out success.",
     )
-    parser.add_argument("--scenario", required=True, help="a random scenario id, e.g. auvbench/RandomStatic-v2")
+    parser.add_argument("--scenario", required=True, help="a random scenario id, e.g. auvbench/RandomStatic-v3")
     parser.add_argument("--train-seeds", type=int, default=500, help="training seeds 0..N-1 to choose on (500)")
     parser.add_argument("--test-seeds", type=int, default=len(TEST_SEEDS), help="held-out seeds to score (1000)")
     parser.add_argument("--all", action="store_true", help="also print every route's training success")

@@ -5,7 +5,7 @@ prediction (obstacles extrapolated at their current velocity) keeps a margin out
 holds it with a PD heading loop that corrects for the current's crab angle. It is not a learner; it shows that
 a scenario is solvable by this vehicle within its turning radius.
 
-With ``plan_route=True`` (used for the v1 and v2 random scenarios, whose walls a course search alone does not get
+With ``plan_route=True`` (used for the v1, v2 and v3 random scenarios, whose walls a course search alone does not get
 through) it first plans a route around the static obstacles on a grid (:func:`distance_field`, a wavefront
 from the target over cells outside every unsafe circle plus a margin) and steers for a point some metres
 ahead on that route instead of for the target; the course search still handles the turn and moving obstacles.

@@ -1,7 +1,7 @@
 """An episode of the privileged controller as an animated GIF: ``python -m auvbench.video``.
 
     python -m auvbench.video                                     # DynamicObstacle-v0 -> episode.gif
-    python -m auvbench.video --scenario auvbench/RandomDynamic-v2 --seed 10000 --out v2.gif
+    python -m auvbench.video --scenario auvbench/RandomDynamic-v3 --seed 10000 --out v3.gif
 
 The frames are the env's own ``rgb_array`` frames (numpy, about a millisecond each); writing the GIF needs Pillow
 (the ``video`` extra). The README's animation is ``docs/figures/episode.gif``, made by the first command with
@@ -21,6 +21,7 @@ import numpy as np
 import auvbench.scenarios  # also registers the ids
 from auvbench.controllers import AvoidanceController
 from auvbench.extras import MissingExtraError, require_extra
+from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig
 
 
 def episode_frames(scenario: str, seed: int, every: int = 1) -> tuple[list[np.ndarray], dict]:
@@ -29,7 +30,8 @@ def episode_frames(scenario: str, seed: int, every: int = 1) -> tuple[list[np.nd
     frames = []
     with gym.make(scenario, render_mode="rgb_array") as env:
         env.reset(seed=seed)
-        controller = AvoidanceController(plan_route=auvbench.scenarios.get(scenario).track == "main")
+        walls = isinstance(auvbench.scenarios.get(scenario).random, BarrierLayoutConfig)  # v1 and later
+        controller = AvoidanceController(plan_route=walls)
         frames.append(env.render())
         done, step, info = False, 0, {}
         while not done:

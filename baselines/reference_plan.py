@@ -13,7 +13,7 @@ The plan (78 runs, every one SPEC §8's protocol: 500 episodes of at most 300 st
 3. ``random``: the four methods on RandomStatic-v0 and RandomDynamic-v0 with the same 500-episode
    budget (training layouts from the env's training seeds; the evaluator scores them on the first
    100 held-out test seeds), seeds 0, 1, 2 (24 runs);
-4. ``main``: the main track, RandomStatic-v2 and RandomDynamic-v2: the four methods and the blind twin of
+4. ``main``: the main track, RandomStatic-v3 and RandomDynamic-v3: the four methods and the blind twin of
    ET-SAC-ERE (``observation="blind"``, tag ``blind``), seeds 0-9, one budget of ``MAIN_TIMESTEPS`` env steps
    for every method (chosen from the learnability pilot's held-out curve, capped so the stage fits in about
    12 hours on 2 workers), each run scored on 100 held-out test seeds every ``HELDOUT_EVERY`` env steps
@@ -43,7 +43,7 @@ EPISODES = 500
 ABLATIONS: dict[str, dict[str, Any]] = {"plain": {"reward": "plain"}, "oracle": {"observation": "oracle"}}
 """Ablation tag -> env kwargs; both ablate ET-SAC-ERE."""
 ABLATED_METHOD = "et-sac-ere"
-MAIN_SCENARIOS = ("auvbench/RandomStatic-v2", "auvbench/RandomDynamic-v2")
+MAIN_SCENARIOS = ("auvbench/RandomStatic-v3", "auvbench/RandomDynamic-v3")
 MAIN_SEEDS = tuple(range(10))
 MAIN_TIMESTEPS = 150_000
 """Env steps per main-track run, every method the same (docs/reproduction.md says how it was chosen)."""

@@ -31,7 +31,7 @@ from baselines.train import run as run_one
 SCENARIO_GROUPS: dict[str, list[str]] = {
     "paper": ["auvbench/SingleObstacle-v0", "auvbench/MultiObstacle-v0", "auvbench/DynamicObstacle-v0"],
     "random": ["auvbench/RandomStatic-v0", "auvbench/RandomDynamic-v0"],
-    "main": ["auvbench/RandomStatic-v2", "auvbench/RandomDynamic-v2"],
+    "main": ["auvbench/RandomStatic-v3", "auvbench/RandomDynamic-v3"],
 }
 SCENARIO_GROUPS["all"] = SCENARIO_GROUPS["paper"] + SCENARIO_GROUPS["random"]
 """Names accepted by ``--scenarios`` besides gym ids: the paper's three (Tables 1–3), the v0 random two, and

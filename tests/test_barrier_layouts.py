@@ -1,7 +1,8 @@
-"""The v1 and v2 random scenarios: barrier layouts, their generator, and the task properties of SPEC §5."""
+"""The v1, v2 and v3 random scenarios: barrier layouts, their generator, and the task properties of SPEC §5."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import gymnasium as gym
@@ -13,7 +14,7 @@ from auvbench.blind import ROUTES, follow, select_route
 from auvbench.properties import LIMITS, controller_episodes, straight_collisions
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, VERSION_HISTORY, get, names
 from auvbench.scenarios import barrier_layouts as bl
-from auvbench.scenarios.registry import MAIN_TRACK, V1_RANDOM
+from auvbench.scenarios.registry import MAIN_TRACK, V1_RANDOM, V2_RANDOM
 
 CONFIGS = {name: get(name).random for name in MAIN_TRACK}
 SAMPLE = np.arange(0, 11_000, 7)  # 1,572 seeds across the training and test ranges
@@ -30,7 +31,7 @@ def test_splitmix64_matches_its_published_first_output():
 
 
 def test_a_layout_is_a_pure_function_of_its_seed():
-    config = CONFIGS["RandomDynamic-v2"]
+    config = CONFIGS["RandomDynamic-v3"]
     assert bl.generate(config, "RandomDynamic", 10_007) == bl.generate(config, "RandomDynamic", 10_007)
     assert bl.generate(config, "RandomDynamic", 10_007) != bl.generate(config, "RandomDynamic", 10_008)
     obstacles, scalars = bl.draw_arrays(config, [3, 10_007, 3])
@@ -102,7 +103,7 @@ def _wall_x(walls, b, config):
 
 
 def test_movers_patrol_inside_the_arena_between_the_walls():
-    config = CONFIGS["RandomDynamic-v2"]
+    config = CONFIGS["RandomDynamic-v3"]
     obstacles, scalars = bl.draw_arrays(config, SAMPLE)
     for rows, row_scalars in zip(obstacles, scalars):
         spec = bl.spec_from_arrays(config, "RandomDynamic", rows, row_scalars)
@@ -120,22 +121,26 @@ def test_movers_patrol_inside_the_arena_between_the_walls():
 
 def test_every_version_is_registered_and_a_bare_name_is_the_newest():
     for name in ("RandomStatic", "RandomDynamic", "RandomStaticHard", "RandomDynamicHard"):
-        assert {f"{name}-v0", f"{name}-v1", f"{name}-v2"} <= set(names())
-        assert get(name).version == 2
+        assert {f"{name}-v0", f"{name}-v1", f"{name}-v2", f"{name}-v3"} <= set(names())
+        assert get(name).version == 3
         assert get(f"{name}-v0").version == 0
         assert get(f"{name}-v0").random is not get(f"{name}-v1").random
         assert "v0 stays registered" in VERSION_HISTORY[f"{name}-v1"][0]
         assert VERSION_HISTORY[f"{name}-v2"][0] == VERSION_HISTORY[f"{name}-v1"][0]
         assert "v1 stays registered and frozen" in VERSION_HISTORY[f"{name}-v2"][1]
+        assert VERSION_HISTORY[f"{name}-v3"][:2] == VERSION_HISTORY[f"{name}-v2"]
+        assert "v2 stays registered and frozen" in VERSION_HISTORY[f"{name}-v3"][2]
+        assert gym.spec(f"auvbench/{name}-v3").max_episode_steps == 500
         assert gym.spec(f"auvbench/{name}-v2").max_episode_steps == 400
         assert gym.spec(f"auvbench/{name}-v1").max_episode_steps == 400
         assert gym.spec(f"auvbench/{name}-v0").max_episode_steps == 300
-        assert (get(f"{name}-v1").track, get(f"{name}-v2").track) == ("v1-random", "main")
-    with pytest.raises(KeyError, match="unknown scenario 'RandomStatic-v3'"):
-        get("RandomStatic-v3")
+        tracks = (get(f"{name}-v1").track, get(f"{name}-v2").track, get(f"{name}-v3").track)
+        assert tracks == ("v1-random", "v2-random", "main")
+    with pytest.raises(KeyError, match="unknown scenario 'RandomStatic-v4'"):
+        get("RandomStatic-v4")
 
 
-@pytest.mark.parametrize("name", MAIN_TRACK)
+@pytest.mark.parametrize("name", V2_RANDOM)
 def test_v2_layouts_are_v1_layouts_seen_farther_with_a_larger_target(name):
     """v2 changes the sensor range (25 -> 40 m), the target radius (1 -> 3 m) and the default slots (4 -> 10);
     walls, gaps, plugs, movers, start and target are v1's, seed for seed."""
@@ -148,8 +153,32 @@ def test_v2_layouts_are_v1_layouts_seen_farther_with_a_larger_target(name):
     assert (v1.observation_slots, v2.observation_slots) == (4, 10)
 
 
+@pytest.mark.parametrize("name", MAIN_TRACK)
+def test_v3_spreads_v2_walls_apart_and_pays_for_progress(name):
+    """v3 draws v2's quantities from the same uniforms: the same start, the same gaps across the channel and the
+    same obstacle radii; the walls stand 60-66 m apart (first at 55-60 m) instead of 44-48 m (44-50 m); the reward
+    adds the progress term with k_p = 1, the rest of v2's reward unchanged."""
+    v2, v3 = get(name.replace("-v3", "-v2")), get(name)
+    for seed in (0, 17, 10_000, 10_999):
+        old, new = v2.layout(seed), v3.layout(seed)
+        assert new.start == old.start and new.target[1] == old.target[1]
+        assert sorted(o.radius for o in new.obstacles) == sorted(o.radius for o in old.obstacles)
+        xs = sorted(o.position[0] for o in new.obstacles if o.radius >= 5.0)  # wall obstacles (plugs are <= 4 m)
+        walls = [[xs[0]]]
+        for x in xs[1:]:
+            (walls[-1].append(x) if x - walls[-1][-1] < 20.0 else walls.append([x]))
+        lines = [sum(wall) / len(wall) for wall in walls]
+        assert len(lines) == 3 and 55.0 - 1.5 <= lines[0] <= 60.0 + 1.5
+        assert all(60.0 - 3.0 <= b - a <= 66.0 + 3.0 for a, b in itertools.pairwise(lines)), lines
+        assert 222.0 <= new.target[0] <= 232.0 and new.sensor_range == old.sensor_range == 40.0
+    assert v3.observation_slots == v2.observation_slots == 10
+    assert dict(v3.reward_defaults) == {**dict(v2.reward_defaults), "k_p": 1.0}
+    assert gym.make(v3.gym_id).unwrapped.reward_config.k_p == 1.0
+    assert gym.make(v2.gym_id).unwrapped.reward_config.k_p == 0.0
+
+
 def test_the_layouts_randomise_start_heading_and_target():
-    layouts = [get("RandomStatic-v2").layout(seed) for seed in TEST_SEEDS[:200]]
+    layouts = [get("RandomStatic-v3").layout(seed) for seed in TEST_SEEDS[:200]]
     for values in (
         [layout.start[1] for layout in layouts],
         [layout.start[2] for layout in layouts],
@@ -217,16 +246,16 @@ def test_the_best_blind_route_fails_and_the_privileged_controller_succeeds(name)
     assert episodes["detected"][episodes["success"]].mean() >= LIMITS["detection"]
 
 
-def test_the_committed_measurements_cover_v1_and_the_main_track_and_meet_every_bound():
+def test_the_committed_measurements_cover_v1_v2_and_the_main_track_and_meet_every_bound():
     """docs/scenario_properties.json (``python -m auvbench.properties``, all 1,000 held-out seeds) feeds the
-    README's scenario table: it must cover every v1 and main-track id and meet SPEC §5's bounds."""
+    README's scenario table: it must cover every v1, v2 and main-track id and meet SPEC §5's bounds."""
     import json
 
     from auvbench.properties import meets_limits
     from auvbench.scenarios.table import PROPERTIES_FILE
 
     measured = json.loads(PROPERTIES_FILE.read_text())
-    assert set(measured) == set(MAIN_TRACK) | set(V1_RANDOM)
+    assert set(measured) == set(MAIN_TRACK) | set(V2_RANDOM) | set(V1_RANDOM)
     for name, result in measured.items():
         assert result["n_test_seeds"] == len(TEST_SEEDS) and result["test_seeds"] == [10_000, 10_999]
         assert result["blind_route"]["family_size"] == len(ROUTES)

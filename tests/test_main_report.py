@@ -11,7 +11,7 @@ from baselines import main_report
 from baselines.heldout import write_curve
 from baselines.reference_plan import DEFAULT_OUT, plan
 
-STATIC = "auvbench/RandomStatic-v2"
+STATIC = "auvbench/RandomStatic-v3"
 
 
 def write_run(root: Path, method: str, scenario: str, seed: int, success: float, curve: list[float]) -> None:
@@ -90,15 +90,15 @@ def test_the_report_and_its_figures_are_written(repo):
     path = main_report.write_report(repo)
     text = path.read_text()
     assert "23 of 100 planned main-track runs are complete" in text
-    assert "**RandomStatic-v2, does sensing matter?** ET-SAC-ERE 0.89 against ET-SAC-ERE (blind) 0.02" in text
+    assert "**RandomStatic-v3, does sensing matter?** ET-SAC-ERE 0.89 against ET-SAC-ERE (blind) 0.02" in text
     assert (
-        "**RandomStatic-v2, which method is best?** Highest mean: ET-SAC-ERE (0.89 over 10 runs). "
+        "**RandomStatic-v3, which method is best?** Highest mean: ET-SAC-ERE (0.89 over 10 runs). "
         "ET-SAC-ERE 0.89 against ET-SAC 0.85"
         in text
     )
-    assert "**RandomDynamic-v2, does sensing matter?** ET-SAC-ERE against ET-SAC-ERE (blind): not enough" in text
-    figures = repo / "docs/figures/reproduction/RandomStatic-v2"
+    assert "**RandomDynamic-v3, does sensing matter?** ET-SAC-ERE against ET-SAC-ERE (blind): not enough" in text
+    figures = repo / "docs/figures/reproduction/RandomStatic-v3"
     assert (figures / "test_success_curves.png").stat().st_size > 0
     assert (figures / "performance_profiles.png").stat().st_size > 0
-    assert "](figures/reproduction/RandomStatic-v2/test_success_curves.png)" in text
-    assert not (repo / "docs/figures/reproduction/RandomDynamic-v2").exists()
+    assert "](figures/reproduction/RandomStatic-v3/test_success_curves.png)" in text
+    assert not (repo / "docs/figures/reproduction/RandomDynamic-v3").exists()

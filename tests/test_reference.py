@@ -50,7 +50,7 @@ def test_plan_puts_seed_0_of_every_paper_pair_first_then_ablation_then_random_th
 
 def test_the_main_stage_is_ten_seeds_of_five_methods_on_two_main_track_scenarios_at_one_step_budget():
     main = [r for r in plan() if r.stage == "main"]
-    assert {r.scenario for r in main} == {"auvbench/RandomStatic-v2", "auvbench/RandomDynamic-v2"}
+    assert {r.scenario for r in main} == {"auvbench/RandomStatic-v3", "auvbench/RandomDynamic-v3"}
     assert {r.method for r in main} == {"et-ppo", "et-sac", "et-sac-per", "et-sac-ere", "et-sac-ere-blind"}
     assert {r.seed for r in main} == set(range(10))
     assert {(r.episodes, r.timesteps, r.heldout_every) for r in main} == {(None, 150_000, 10_000)}

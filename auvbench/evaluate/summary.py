@@ -91,8 +91,8 @@ def env_spaces(scenario: Scenario, env_kwargs: Mapping[str, Any]) -> tuple[gym.S
 def fitting_scenarios(agent_paths: Sequence[str | Path], env_kwargs: Mapping[str, Any] | None = None) -> list[Scenario]:
     """The current scenarios whose spaces (under ``env_kwargs``) fit every agent; an error if none does.
 
-    The paper scenarios observe one obstacle slot (6 numbers), the v1 random ones four (12), v2 ten (24), so an agent
-    trained on one family is scored on that family.
+    The paper scenarios observe one obstacle slot (6 numbers), the v1 random ones four (12), v2 and v3 ten (24), so
+    an agent trained on one family is scored on that family.
     """
     kwargs = dict(env_kwargs or {})
     shapes = {agent_shapes(path) for path in agent_paths}

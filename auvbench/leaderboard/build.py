@@ -19,7 +19,7 @@ metrics):
 Entries equal on all three share a rank (1, 2, 2, 4). Only verified entries are ranked: an entry whose
 re-evaluation disagrees (or that was built without verification) is listed with ``rank: null`` and its
 reason, and ``check`` (what CI runs) fails on it. Every registered version is its own task (the frozen v0
-random scenarios are ranked beside v1 and v2); entries of a version no longer registered are ``retired``: kept,
+random scenarios are ranked beside v1, v2 and v3); entries of a version no longer registered are ``retired``: kept,
 listed apart, not ranked. The same agent file (sha256) may appear in one submission per scenario
 version only.
 """

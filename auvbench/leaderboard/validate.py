@@ -76,7 +76,7 @@ class ValidSubmission:
     @property
     def retired(self) -> bool:
         """The version this entry was evaluated on is no longer registered (a registered older version, such as
-        the frozen v0 and v1 random scenarios beside v2, stays live: its entries are verified and ranked)."""
+        the frozen v0, v1 and v2 random scenarios beside v3, stays live: its entries are verified and ranked)."""
         return self.result["scenario"]["version"] not in (self.registered_versions or (self.current_version,))
 
 

@@ -14,7 +14,7 @@ from baselines.heldout import COLUMNS, read_curve, score_policy, steps_to_thresh
 from baselines.train import RunPaths, RunSpec, train
 
 CONFIGS = Path(__file__).parent / "configs"
-SCENARIO = "auvbench/RandomStatic-v2"
+SCENARIO = "auvbench/RandomStatic-v3"
 
 
 def spec(out: Path, **kwargs) -> RunSpec:

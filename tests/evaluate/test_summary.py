@@ -21,15 +21,15 @@ from auvbench.evaluate.summary import (
 from auvbench.scenarios import names
 
 PAPER = ["auvbench/SingleObstacle-v0", "auvbench/MultiObstacle-v0", "auvbench/DynamicObstacle-v0"]
-MAIN = ["auvbench/RandomStatic-v2", "auvbench/RandomDynamic-v2", "auvbench/RandomStaticHard-v2",
-        "auvbench/RandomDynamicHard-v2"]  # fmt: skip
+MAIN = ["auvbench/RandomStatic-v3", "auvbench/RandomDynamic-v3", "auvbench/RandomStaticHard-v3",
+        "auvbench/RandomDynamicHard-v3"]  # fmt: skip
 
 
 @pytest.fixture(scope="module")
 def main_agent(tmp_path_factory: pytest.TempPathFactory):
-    """A PPO agent of the main-track family (v2: 10 obstacle slots, observation dim 24)."""
+    """A PPO agent of the main-track family (v3: 10 obstacle slots, observation dim 24)."""
     path = tmp_path_factory.mktemp("main") / "main.zip"
-    return train_agent("ppo", {"net_arch": [16]}, path, steps=64, env=gym.make("auvbench/RandomStatic-v2"))
+    return train_agent("ppo", {"net_arch": [16]}, path, steps=64, env=gym.make("auvbench/RandomStatic-v3"))
 
 
 def table_rows(text: str) -> dict[str, list[str]]:

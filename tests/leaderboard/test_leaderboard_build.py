@@ -280,7 +280,7 @@ def test_detection_rate_is_the_share_of_test_episodes_with_a_detection():
 
 
 def test_main_track_scenarios_show_their_reference_lines_before_any_entry(repo, make_submission):
-    """Every main-track (v2 random) scenario gets a section with the blind-route and privileged-controller rates of
+    """Every main-track (v3 random) scenario gets a section with the blind-route and privileged-controller rates of
     docs/scenario_properties.json, even with no entry; the paper track is labelled with what it shows."""
     import json as json_module
 
@@ -290,20 +290,20 @@ def test_main_track_scenarios_show_their_reference_lines_before_any_entry(repo, 
         "n_test_seeds": 1000,
     }
     (repo / "docs").mkdir(exist_ok=True)
-    (repo / "docs" / "scenario_properties.json").write_text(json_module.dumps({"RandomStatic-v2": measured}))
+    (repo / "docs" / "scenario_properties.json").write_text(json_module.dumps({"RandomStatic-v3": measured}))
     make_submission("Old")
     result = plan(repo, REGISTRY, reproduces)
     readme = result.outputs[README]
-    main = readme.index("## Main track: the v2 random scenarios")
+    main = readme.index("## Main track: the v3 random scenarios")
     assert main < readme.index("## Paper reproduction track") < readme.index("### `auvbench/SingleObstacle-v0`")
     assert (
-        "### `auvbench/RandomStatic-v2`\n\nReference lines on 1000 held-out layouts: best blind route 2.9%, "
+        "### `auvbench/RandomStatic-v3`\n\nReference lines on 1000 held-out layouts: best blind route 2.9%, "
         "privileged controller 99.9%.\n\nNo submissions yet"
     ) in readme
-    assert "### `auvbench/RandomDynamic-v2`\n\nReference lines not measured" in readme
+    assert "### `auvbench/RandomDynamic-v3`\n\nReference lines not measured" in readme
     assert "A memorised route solves them" in readme
     records = {s["id"]: s for s in result.leaderboard["scenarios"]}
-    assert records["auvbench/RandomStatic-v2"]["reference_lines"]["privileged_controller"] == 0.999
+    assert records["auvbench/RandomStatic-v3"]["reference_lines"]["privileged_controller"] == 0.999
     assert records["auvbench/SingleObstacle-v0"] == {
         "id": "auvbench/SingleObstacle-v0",
         "track": "paper",

@@ -90,11 +90,11 @@ def on_random_static(root: Path, version: int, rates: list[float], clearance: fl
 
 
 def page_of(repo: Path, make_submission) -> Path:
-    """A repository with entries on three tracks, the main track's reference lines for RandomStatic-v2
+    """A repository with entries on three tracks, the main track's reference lines for RandomStatic-v3
     and its held-out curves figure; the page built."""
     (repo / "docs").mkdir()
-    (repo / "docs" / "scenario_properties.json").write_text(json.dumps({"RandomStatic-v2": MEASURED}))
-    write_file(repo, "docs/figures/reproduction/RandomStatic-v2/test_success_curves.png", tiny_png(9))
+    (repo / "docs" / "scenario_properties.json").write_text(json.dumps({"RandomStatic-v3": MEASURED}))
+    write_file(repo, "docs/figures/reproduction/RandomStatic-v3/test_success_curves.png", tiny_png(9))
     make_ranking_case(make_submission)
     make_submission("Oracle", edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(observation="oracle"))
     make_submission("Sighted", edit=on_random_static(repo, 2, [0.9, 0.7, 0.8], 2.0))
@@ -157,7 +157,7 @@ def test_page_has_a_section_and_chart_per_scenario_rows_that_open_and_no_overflo
     page = page_of(repo, make_submission)
     browser.get(page.as_uri())
 
-    # One section per scenario, main track first (every registered v2 scenario, entries or not), then the paper
+    # One section per scenario, main track first (every registered v3 scenario, entries or not), then the paper
     # track, then the frozen v0 random scenarios.
     main = [scenarios.get(name).gym_id for name in scenarios.names() if scenarios.get(name).track == "main"]
     assert sections(browser) == (
@@ -166,15 +166,15 @@ def test_page_has_a_section_and_chart_per_scenario_rows_that_open_and_no_overflo
     )
 
     # Main track with entries: the chart's points with whiskers (sighted and blind twin), its reference lines.
-    static = section_facts(browser, "auvbench/RandomStatic-v2")
+    static = section_facts(browser, "auvbench/RandomStatic-v3")
     assert static["charts"] == 1 and static["blind"] == [0.029] and static["privileged"] == [0.999]
     assert static["points"] == [["Sighted", 0.8, True], ["Blind", pytest.approx(0.033333), True]]
     assert static["rows"] == [
-        ["Sighted", "auvbench/RandomStatic-v2"],
-        ["Blind", "auvbench/RandomStatic-v2 observation=blind"],
+        ["Sighted", "auvbench/RandomStatic-v3"],
+        ["Blind", "auvbench/RandomStatic-v3 observation=blind"],
     ]
     # Main track before its first entry: the section, its chart, no reference lines where none are measured.
-    dynamic = section_facts(browser, "auvbench/RandomDynamic-v2")
+    dynamic = section_facts(browser, "auvbench/RandomDynamic-v3")
     assert dynamic["charts"] == 1 and dynamic["points"] == [] and dynamic["rows"] == []
     assert dynamic["blind"] == dynamic["privileged"] == [] and dynamic["empty"].startswith("No entries yet")
     # Paper track: every ranked entry on the chart, in rank order, the env-kwargs task after; no reference lines.
