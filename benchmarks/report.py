@@ -97,7 +97,7 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
     ]
     rows += [
         Target(
-            "2. batched env, 1024 envs, v1 layouts (cold autoresets: nothing cached)",
+            "2. batched env, 1024 envs, main-track (v3) layouts (cold autoresets: nothing cached)",
             f"{env_id} x1024 native",
             f"{wl.PEER_ENV} x64 SyncVectorEnv",
             lambda env_id=env_id: wl.vector_env(env_id, 1024, batch_steps, "vector_entry_point"),
@@ -105,7 +105,7 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
             ">= 1e6 steps/s",
             absolute_goal=1e6,
         )
-        for env_id in wl.V1_ENVS
+        for env_id in wl.MAIN_ENVS
     ]
     if training:
         sac_steps, ppo_steps, training_rounds = int(150 * scale), 256, TRAINING_ROUNDS[quick]
@@ -171,10 +171,10 @@ def _evaluation_row(quick: bool) -> str:
 
 
 def _layout_rows(quick: bool) -> list[str]:
-    """Target 3: drawing one v1 layout (a validated spec, no cache), median and 99th percentile."""
+    """Target 3: drawing one main-track layout (a validated spec, no cache), median and 99th percentile."""
     seeds = range(20_000, 20_000 + (200 if quick else 2_000))
     rows = []
-    for env_id in wl.V1_ENVS:
+    for env_id in wl.MAIN_ENVS:
         times = sorted(wl.layout_draws(env_id, seeds))
         median, p99 = statistics.median(times), times[int(0.99 * (len(times) - 1))]
         rows.append(

@@ -41,17 +41,17 @@ def test_vector_env_steps(benchmark, env_id, num_envs, mode):
     _run(benchmark, lambda n: wl.vector_env(env_id, smoke_envs, n, mode), full=40, smoke=3)
 
 
-@pytest.mark.benchmark(group="3-v1-cold-batched-env")
-@pytest.mark.parametrize("env_id", wl.V1_ENVS)
-def test_v1_batched_env_with_cold_autoresets(benchmark, env_id):
-    """v1 layouts are never cached: every autoreset draws a fresh training layout."""
+@pytest.mark.benchmark(group="3-main-cold-batched-env")
+@pytest.mark.parametrize("env_id", wl.MAIN_ENVS)
+def test_main_batched_env_with_cold_autoresets(benchmark, env_id):
+    """Barrier layouts are never cached: every autoreset draws a fresh training layout."""
     smoke_envs = 4 if benchmark.disabled else 1024
     _run(benchmark, lambda n: wl.vector_env(env_id, smoke_envs, n, "vector_entry_point"), full=40, smoke=3)
 
 
-@pytest.mark.benchmark(group="3-v1-layout-draw")
-@pytest.mark.parametrize("env_id", wl.V1_ENVS)
-def test_v1_layout_draw(benchmark, env_id):
+@pytest.mark.benchmark(group="3-main-layout-draw")
+@pytest.mark.parametrize("env_id", wl.MAIN_ENVS)
+def test_main_layout_draw(benchmark, env_id):
     from auvbench.scenarios import get
 
     scenario = get(env_id)
@@ -88,7 +88,7 @@ def test_evaluation_of_test_seeds(benchmark, batched):
 
 
 @pytest.mark.benchmark(group="6-render-frame")
-@pytest.mark.parametrize("env_id", ["auvbench/DynamicObstacle-v0", "auvbench/RandomDynamic-v1", "Pendulum-v1"])
+@pytest.mark.parametrize("env_id", ["auvbench/DynamicObstacle-v0", "auvbench/RandomDynamic-v3", "Pendulum-v1"])
 def test_rgb_array_frame(benchmark, env_id):
     """One ``env.render()`` in ``rgb_array`` mid-episode (goal: <= 2 ms; Pendulum draws with pygame)."""
     if env_id == "Pendulum-v1":

@@ -14,6 +14,7 @@ import gymnasium as gym
 import numpy as np
 
 import auvbench  # noqa: F401 - registers the ids
+from auvbench.scenarios.registry import MAIN_TRACK
 
 Workload = Callable[[], int]
 
@@ -21,16 +22,11 @@ PEER_ENV = "Pendulum-v1"
 SINGLE_ENV = "auvbench/MultiObstacle-v0"
 TRAINING_ENV = "auvbench/SingleObstacle-v0"
 EVALUATION_ENV = "auvbench/RandomDynamic-v0"
-V1_ENVS = (
-    "auvbench/RandomStatic-v1",
-    "auvbench/RandomDynamic-v1",
-    "auvbench/RandomStaticHard-v1",
-    "auvbench/RandomDynamicHard-v1",
-)
+MAIN_ENVS = tuple(f"auvbench/{name}" for name in MAIN_TRACK)  # the barrier layouts of the main track (v3)
 TEST_SEEDS = range(10_000, 11_000)
 AGENT_ENV = "auvbench/RandomStatic-v1"
 AGENT_ZIP = "leaderboard/reference/pilot/runs/RandomStatic-v1/et-sac-ere/seed0/agent.zip"
-"""A committed ET-SAC-ERE agent (64x64 MLP) of the main track, timed as its zip and as its ONNX export."""
+"""A committed ET-SAC-ERE agent (64x64 MLP) of a v1 pilot, timed as its zip and as its ONNX export."""
 
 
 def single_env(env_id: str, steps: int = 2_000, seed: int = 0) -> Workload:

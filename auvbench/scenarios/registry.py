@@ -210,7 +210,7 @@ def _v3(v2: Scenario) -> Scenario:
     return replace(
         v2,
         version=3,
-        description=v2.description.replace("-v2", "-v3"),
+        description=v2.description.replace("-v2", "-v3").replace("walls across", "walls 60-66 m apart across"),
         random=replace(v2.random, **_V3_LAYOUT),
         reward_defaults=_V3_REWARD,
         track="main",
