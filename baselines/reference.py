@@ -13,8 +13,10 @@ seeds, the evaluator CLI (``python -m auvbench.evaluate``, safe loading only) sc
 - ``leaderboard/reference/figures/<Scenario>/<method>/*.png`` (the evaluator's figures),
 
 all paths relative to the repository root. A result whose agents and logs are unchanged is kept, so a
-re-run only evaluates what is new. The four methods (not the ablations, whose ``oracle`` observation is
-privileged) then get one submission each, ``leaderboard/submissions/reference-<method>-<Scenario>.json``.
+re-run only evaluates what is new. The four methods and the blind twin (not the ablations, whose ``oracle``
+observation is privileged and whose ``plain`` reward only the paper track studies) then get one submission each,
+``leaderboard/submissions/reference-<method>-<Scenario>.json``; a run's budget (the paper's 500 episodes, or the
+main track's env steps) comes from its ``config.yml``.
 Every command runs from the repository root (``--root``).
 """
 
@@ -31,13 +33,19 @@ from pathlib import Path
 from typing import Any
 
 from auvbench.extras import NotACheckoutError, require_checkout
-from baselines.reference_plan import DEFAULT_OUT, METHODS, PlannedRun, is_run_complete, plan
+from baselines.reference_plan import DEFAULT_OUT, METHODS, TWINS, PlannedRun, is_run_complete, plan
 
 RESULTS = Path("leaderboard/reference/results")
 FIGURES = Path("leaderboard/reference/figures")
 SUBMISSIONS = Path("leaderboard/submissions")
-DISPLAY_NAMES = {"et-ppo": "ET-PPO", "et-sac": "ET-SAC", "et-sac-per": "ET-SAC-PER", "et-sac-ere": "ET-SAC-ERE"}
-"""Method folder -> the name shown on the leaderboard (the paper's)."""
+DISPLAY_NAMES = {
+    "et-ppo": "ET-PPO",
+    "et-sac": "ET-SAC",
+    "et-sac-per": "ET-SAC-PER",
+    "et-sac-ere": "ET-SAC-ERE",
+    "et-sac-ere-blind": "ET-SAC-ERE (blind)",
+}
+"""Method folder -> the name shown on the leaderboard (the paper's; the blind twin's says so)."""
 EVALUATOR_ALGOS = {"et-ppo": "ppo", "et-sac": "sac", "et-sac-per": "sac-per", "et-sac-ere": "sac-ere"}
 """Method -> ``python -m auvbench.evaluate --algo`` (the same table as ``baselines.algorithms``, which
 imports SB3; this module stays light)."""
@@ -60,6 +68,10 @@ class Entry:
     """run folders relative to the repository root, aligned with ``seeds``"""
     episodes: int | None = None
     """training episodes per run, from the runs' ``config.yml`` (the same in every run)"""
+    timesteps: int | None = None
+    """training env steps per run where that is the budget (the main track's), from the runs' ``config.yml``"""
+    heldout_every: int | None = None
+    """env steps between two held-out evaluations during training (the main track), from the plan"""
 
     @property
     def scenario_name(self) -> str:
@@ -69,6 +81,11 @@ class Entry:
     @property
     def is_ablation(self) -> bool:
         return self.method != self.algo
+
+    @property
+    def is_submitted(self) -> bool:
+        """The four methods and the blind twin go on the leaderboard; the paper-track ablations do not."""
+        return self.algo in METHODS and (not self.is_ablation or self.method.removeprefix(f"{self.algo}-") in TWINS)
 
     @property
     def result_path(self) -> Path:
@@ -95,6 +112,7 @@ def collect(root: Path, out: Path = DEFAULT_OUT, min_seeds: int = 1) -> list[Ent
         if len(done) < max(min_seeds, 1):
             continue
         run_dirs = tuple(r.run_dir(out) for r in done)
+        episodes = training_budget(root, run_dirs, "episodes")
         entries.append(
             Entry(
                 scenario=scenario,
@@ -104,19 +122,23 @@ def collect(root: Path, out: Path = DEFAULT_OUT, min_seeds: int = 1) -> list[Ent
                 seeds=tuple(r.seed for r in done),
                 planned_seeds=tuple(r.seed for r in runs),
                 run_dirs=run_dirs,
-                episodes=training_episodes(root, run_dirs),
+                episodes=episodes,
+                # an episode budget also records its step cap (episodes x max steps); only a step budget is one
+                timesteps=training_budget(root, run_dirs, "timesteps") if episodes is None else None,
+                heldout_every=runs[0].heldout_every,
             )
         )
     return entries
 
 
-def training_episodes(root: Path, run_dirs: Sequence[Path]) -> int | None:
-    """The episode budget the runs' ``config.yml`` files record; ValueError if they disagree."""
+def training_budget(root: Path, run_dirs: Sequence[Path], key: str) -> int | None:
+    """The budget (``episodes`` or ``timesteps``) the runs' ``config.yml`` files record; ValueError if they
+    disagree."""
     import yaml
 
-    budgets = {yaml.safe_load((root / d / "config.yml").read_text(encoding="utf-8"))["episodes"] for d in run_dirs}
+    budgets = {yaml.safe_load((root / d / "config.yml").read_text(encoding="utf-8")).get(key) for d in run_dirs}
     if len(budgets) != 1:
-        raise ValueError(f"{run_dirs[0].parent}: runs with different episode budgets {sorted(budgets, key=str)}")
+        raise ValueError(f"{run_dirs[0].parent}: runs with different {key} budgets {sorted(budgets, key=str)}")
     return budgets.pop()
 
 
@@ -164,15 +186,31 @@ def evaluate_entry(entry: Entry, root: Path, force: bool = False) -> bool:
 
 
 def description(entry: Entry) -> str:
-    """The submission's method description: what was trained and how to reproduce it."""
+    """The submission's method description (at most 500 characters): what was trained and how to reproduce it."""
     seeds = " ".join(map(str, entry.seeds))
     missing = [s for s in entry.planned_seeds if s not in entry.seeds]
-    partial = f" Partial: seeds {' '.join(map(str, missing))} not complete yet." if missing else ""
+    reproduce = f"python -m baselines.train --algo {entry.algo} --scenario {entry.scenario} --seed <k>"
+    folder = entry.run_dirs[0].parent.as_posix()
+    if entry.timesteps is None:  # the paper track's wording, kept so its committed submissions stay as they are
+        partial = f" Partial: seeds {' '.join(map(str, missing))} not complete yet." if missing else ""
+        return (
+            f"Reference baseline {DISPLAY_NAMES[entry.method]} (SPEC 8), hyperparameters baselines/configs/"
+            f"{entry.algo}.yml, {entry.episodes} training episodes per run, seeds {seeds}.{partial} Reproduce a "
+            f"run: {reproduce} --out leaderboard/reference/runs; runs and logs in {folder}/."
+        )
+    partial = f" ({' '.join(map(str, missing))} not complete yet)" if missing else ""
+    reproduce += f" --timesteps {entry.timesteps}"
+    if entry.heldout_every is not None:
+        reproduce += f" --heldout-every {entry.heldout_every}"
+    tag = entry.method.removeprefix(f"{entry.algo}-") if entry.is_ablation else None
+    if tag is not None:
+        reproduce += f" --tag {tag}"
+    for key, value in sorted(entry.env_kwargs.items()):
+        reproduce += f" --env-kwarg '{key}={json.dumps(value)}'"
     return (
-        f"Reference baseline {DISPLAY_NAMES[entry.algo]} (SPEC 8), hyperparameters baselines/configs/"
-        f"{entry.algo}.yml, {entry.episodes} training episodes per run, seeds {seeds}.{partial} Reproduce a run: "
-        f"python -m baselines.train --algo {entry.algo} --scenario {entry.scenario} --seed <k> --out "
-        f"leaderboard/reference/runs; runs and logs in {entry.run_dirs[0].parent.as_posix()}/."
+        f"Reference baseline {DISPLAY_NAMES[entry.method]} (SPEC 8), baselines/configs/{entry.algo}.yml, "
+        f"{entry.timesteps:,} env steps per run, seeds {seeds}{partial}. Reproduce: {reproduce} --out "
+        f"leaderboard/reference/runs; runs in {folder}/."
     )
 
 
@@ -184,12 +222,12 @@ def submission_document(entry: Entry, root: Path, date: datetime.date | None = N
     return new_submission(
         root / entry.result_path,
         root,
-        method=DISPLAY_NAMES[entry.algo],
+        method=DISPLAY_NAMES[entry.method],
         submitter=SUBMITTER["name"],
         contact=SUBMITTER["contact"],
         seeds=list(entry.seeds),
         episodes=entry.episodes,
-        timesteps=None,
+        timesteps=entry.timesteps,
         figures=figures,
         description=description(entry),
         date=date,
@@ -238,7 +276,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"{entry.result_path} ({len(entry.seeds)} runs): {did}", flush=True)
     if args.command == "results":
         return 0
-    submitted = [e for e in entries if e.algo in METHODS and not e.is_ablation]
+    submitted = [e for e in entries if e.is_submitted]
     for entry in submitted:
         changed = write_submission(entry, root)
         print(f"{entry.submission_path}: {'written' if changed else 'unchanged'}", flush=True)

@@ -214,3 +214,29 @@ def test_the_convergence_claim_of_figure_7_is_checked_from_the_medians():
     assert "reproduces: ET-SAC-ERE's median is 10,000 steps earlier" in claim(2e4, 3e4)
     assert "does not reproduce: ET-SAC-ERE's median is 5,000 steps later" in claim(3e4, 2.5e4)
     assert "cannot be checked" in claim(None, 3e4)
+
+
+def test_a_main_track_blind_twin_is_submitted_with_its_step_budget_and_reproduce_command(tmp_path, capsys):
+    """The main stage's runs have an env-step budget (config.yml ``timesteps``) and the blind twin goes on the
+    leaderboard beside the four methods (the paper-track ablations do not)."""
+    scenario = "auvbench/RandomStatic-v3"
+    spec = RunSpec(
+        "et-sac-ere", scenario, 0, out=tmp_path / DEFAULT_OUT, episodes=None, timesteps=300,
+        env_kwargs={"observation": "blind"}, tag="blind", config_dir=TEST_CONFIGS, heldout_every=200,
+        heldout_seeds=5,
+    )  # fmt: skip
+    run(spec)
+    [entry] = reference.collect(tmp_path)
+    assert (entry.method, entry.episodes, entry.timesteps, entry.heldout_every) == (
+        "et-sac-ere-blind", None, 300, 10_000
+    )  # heldout_every is the plan's, the budget the run's own
+    assert entry.is_submitted and entry.env_kwargs == {"observation": "blind"}
+    assert reference.main(["submissions", "--root", str(tmp_path), "--no-build", "--no-verify"]) == 0
+    submission = json.loads((tmp_path / entry.submission_path).read_text())
+    assert submission["method"]["name"] == "ET-SAC-ERE (blind)"
+    assert submission["protocol"] == {"name": "budget", "episodes": None, "timesteps": 300}
+    description = submission["method"]["description"]
+    assert "300 env steps per run, seeds 0 (1 2 3 4 5 6 7 8 9 not complete yet)" in description
+    assert "--timesteps 300 --heldout-every 10000 --tag blind --env-kwarg 'observation=\"blind\"'" in description
+    assert len(description) <= 500
+    assert reference.Entry(scenario, "et-sac-ere-plain", "et-sac-ere", {}, (0,), (0,), ()).is_submitted is False
