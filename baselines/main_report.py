@@ -303,6 +303,10 @@ def render(runs: Sequence[MainRun], figures: Mapping[str, list[Path]], report_di
         "Reproduce: `python -m baselines.reference_plan run` (resumable; the main stage after the paper's), then "
         "`python -m baselines.main_report`.",
         "",
+        "The first six main-stage runs were trained on v2 before v3 replaced it as the main track (v2 proved barely "
+        "learnable: docs/scenarios.md, \"Why v3\"); they stay committed under "
+        "`leaderboard/reference/runs/RandomStatic-v2/` and `RandomDynamic-v2/`, outside this report.",
+        "",
         "## Status",
         "",
         f"{len(runs)} of {total} planned main-track runs are complete "

@@ -5,7 +5,7 @@
 # Priority order (baselines/reference_plan.py): paper protocol seed 0 of all 12 method x scenario pairs, then
 # seed 1, then seed 2; then the ET-SAC-ERE ablation (reward=plain, observation=oracle) on the paper scenarios;
 # then the four methods on RandomStatic-v0 and RandomDynamic-v0 (500 episodes, evaluated on 100 test seeds); then
-# the main track: the four methods and ET-SAC-ERE's blind twin on RandomStatic-v2 and RandomDynamic-v2, seeds 0-9,
+# the main track: the four methods and ET-SAC-ERE's blind twin on RandomStatic-v3 and RandomDynamic-v3, seeds 0-9,
 # 150,000 env steps each, with held-out curves (about 24 CPU hours).
 # All runs share one pool of 2 single-thread workers, so no core idles between stages. The same runs, stage by
 # stage, with the sweep CLI: `python -m baselines.reference_plan commands`.
