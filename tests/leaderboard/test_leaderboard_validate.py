@@ -39,8 +39,8 @@ def test_valid_submission_passes(repo, make_submission):
 def test_registry_comes_from_the_scenarios_package():
     versions = registered_scenarios()
     assert versions["SingleObstacle"] == Registered(0, randomised=False, versions=(0,))
-    assert versions["RandomStatic"] == Registered(2, randomised=True, versions=(0, 1, 2))  # v0, v1 stay registered
-    assert versions["RandomStatic"].live_versions == (0, 1, 2)
+    assert versions["RandomStatic"] == Registered(3, randomised=True, versions=(0, 1, 2, 3))  # v0-v2 stay registered
+    assert versions["RandomStatic"].live_versions == (0, 1, 2, 3)
     assert {"SingleObstacle", "MultiObstacle", "DynamicObstacle", "RandomStatic", "RandomDynamic"} <= set(versions)
 
 
