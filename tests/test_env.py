@@ -51,8 +51,10 @@ def test_sb3_check_env(env_id):
 
 @pytest.mark.parametrize("env_id", IDS)
 def test_registration_has_the_time_limit(env_id):
-    """300 steps on the paper's scenarios and v0; 400 on v1 and v2, whose three walls make the route about 200 m."""
-    assert gym.spec(env_id).max_episode_steps == (400 if env_id.endswith(("-v1", "-v2")) else 300)
+    """300 steps on the paper's scenarios and v0; 400 on v1 and v2, whose three walls make the route about 200 m;
+    500 on v3, whose walls stand farther apart (about 240 m)."""
+    expected = 500 if env_id.endswith("-v3") else 400 if env_id.endswith(("-v1", "-v2")) else 300
+    assert gym.spec(env_id).max_episode_steps == expected
 
 
 @pytest.mark.parametrize("env_id", IDS)

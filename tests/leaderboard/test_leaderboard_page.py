@@ -32,7 +32,7 @@ WIDTHS = (1280, 390)  # a laptop screen and a phone
 
 REGISTRY = {
     "SingleObstacle": Registered(0, randomised=False),
-    "RandomStatic": Registered(2, randomised=True, versions=(0, 1, 2)),
+    "RandomStatic": Registered(3, randomised=True, versions=(0, 1, 2, 3)),
 }
 MEASURED = {"blind_route": {"name": "bend 0.5 -10 m", "test_success": 0.029}, "controller": 0.999, "n_test_seeds": 1000}
 
@@ -97,8 +97,8 @@ def page_of(repo: Path, make_submission) -> Path:
     write_file(repo, "docs/figures/reproduction/RandomStatic-v3/test_success_curves.png", tiny_png(9))
     make_ranking_case(make_submission)
     make_submission("Oracle", edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(observation="oracle"))
-    make_submission("Sighted", edit=on_random_static(repo, 2, [0.9, 0.7, 0.8], 2.0))
-    make_submission("Blind", edit=on_random_static(repo, 2, [0.02, 0.03, 0.05], 1.0, observation="blind"))
+    make_submission("Sighted", edit=on_random_static(repo, 3, [0.9, 0.7, 0.8], 2.0))
+    make_submission("Blind", edit=on_random_static(repo, 3, [0.02, 0.03, 0.05], 1.0, observation="blind"))
     make_submission("Old", edit=on_random_static(repo, 0, [0.5, 0.4, 0.6], 3.0))
     write_outputs(repo, plan(repo, REGISTRY, reproduces).outputs)
     return repo / PAGE
