@@ -393,8 +393,8 @@ def spec_from_arrays(
 ) -> ScenarioSpec:
     """The validated :class:`ScenarioSpec` of one layout's kernel arrays."""
     items = []
-    for row in obstacles[: int(scalars[8])]:
-        x, y, radius, moving, ax, ay, bx, by, speed, toward_b = (float(v) for v in row)
+    for row in obstacles[: int(scalars[8])].tolist():  # Python floats, as float() of each entry gives
+        x, y, radius, moving, ax, ay, bx, by, speed, toward_b = row
         motion = Motion((ax, ay), (bx, by), speed, "b" if toward_b else "a") if moving else None
         items.append(Obstacle(position=(x, y), radius=radius, motion=motion))
     failure = None
