@@ -4,9 +4,14 @@ The agents are loaded by the evaluator's safe loader (a zip's weights only, into
 unpickled; an ONNX model checked against the operator allow-list and limits, then run by ONNX Runtime). Every
 value of the result (scenario layout, evaluation settings, agents' algorithms and formats, the logs' convergence,
 every per-agent and per-episode number, every metric) is compared with what the re-evaluation gives. Every
-evaluation is deterministic (the canonical protocol, which ``validate`` enforces), so there is
-one tolerance, :data:`EXACT`: integers equal, floats within 2e-6 (the evaluator rounds its JSON to 6
-decimals; this absorbs a last-digit flip of float rounding, nothing more).
+evaluation is deterministic (the canonical protocol, which ``validate`` enforces), so integers must be equal and
+floats agree within :data:`EXACT`, 2e-6 (the evaluator rounds its JSON to 6 decimals; this absorbs a last-digit
+flip of float rounding, nothing more), with one exception: values that follow the trajectory continuously
+(distances, returns, path lengths, positions: :data:`TRAJECTORY_KEYS`) agree within :data:`TRAJECTORY`, 1e-3.
+The same agent on another CPU acts differently in the last float32 bits (torch's kernels differ between CPU
+families), which moves a trajectory by micrometres: entries evaluated on an Intel Xeon and re-evaluated on an AMD
+EPYC differed by up to 1.5e-4 in a per-episode minimum distance and 3.2e-5 in a return, with every outcome, count
+and success rate equal. Outcomes, counts and every rate the ranking reads stay within 2e-6.
 
 Booleans, strings, nulls, field names and list lengths must match exactly. A submission is ``verified``
 only when nothing differs; the file never says so itself.
@@ -45,8 +50,27 @@ class Tolerance:
         return f"relative {self.relative:g}, absolute {self.absolute:g}"
 
 
+def tolerance_at(where: str, tolerance: Tolerance) -> Tolerance:
+    """:data:`TRAJECTORY` for a value under one of :data:`TRAJECTORY_KEYS` in the JSON path ``where``
+    (``per_agent[0].episodes[3].min_distance[1]``), else ``tolerance``."""
+    keys = {part.split("[", 1)[0] for part in where.split(".")}
+    return TRAJECTORY if keys & TRAJECTORY_KEYS else tolerance
+
+
 EXACT = Tolerance(relative=0.0, absolute=2e-6)
-"""The one tolerance: equal up to two units of the 6th decimal the evaluator's JSON keeps."""
+"""Equal up to two units of the 6th decimal the evaluator's JSON keeps: every float but the trajectory values."""
+TRAJECTORY = Tolerance(relative=0.0, absolute=1e-3)
+"""Trajectory values (m, or reward units for returns) agree within 1 mm: float32 policy arithmetic differs between
+CPU families (module docstring)."""
+TRAJECTORY_KEYS = frozenset(
+    {
+        "min_distance", "min_clearance", "mean_min_distance", "mean_min_clearance", "path_length",
+        "mean_path_length", "episode_return", "mean_return", "iqm_return", "reward_per_step",
+        "mean_reward_per_step", "positions", "obstacle_distances",
+    }
+)  # fmt: skip
+"""Result fields whose values follow the vehicle's path continuously; a float under one of them (at any depth)
+is compared with :data:`TRAJECTORY`."""
 
 
 @dataclass(frozen=True)
@@ -59,7 +83,10 @@ class Verification:
 
     def summary(self) -> str:
         if self.verified:
-            return f"re-evaluated: every metric agrees (tolerance {self.tolerance.describe()})"
+            return (
+                f"re-evaluated: every metric agrees (tolerance {self.tolerance.describe()}; trajectory values "
+                f"{TRAJECTORY.describe()})"
+            )
         shown = list(self.differences[:SHOWN_DIFFERENCES])
         if len(self.differences) > SHOWN_DIFFERENCES:
             shown.append(f"and {len(self.differences) - SHOWN_DIFFERENCES} more")
@@ -97,7 +124,7 @@ def compare(claimed: Any, recomputed: Any, tolerance: Tolerance, where: str) -> 
         return lines
     if _is_number(claimed) and _is_number(recomputed):
         both_int = isinstance(claimed, int) and isinstance(recomputed, int)
-        if claimed == recomputed if both_int else tolerance.agree(claimed, recomputed):
+        if claimed == recomputed if both_int else tolerance_at(where, tolerance).agree(claimed, recomputed):
             return []
     elif claimed == recomputed and type(claimed) is type(recomputed):
         return []

@@ -42,7 +42,10 @@ def test_rank_by_success_then_distance_then_steps(repo, make_submission):
     assert alpha["metrics"]["min_distance"] == 4.0
     assert alpha["task"] == "auvbench/SingleObstacle-v0"
     assert alpha["verified"] is True
-    assert alpha["verification"] == "re-evaluated: every metric agrees (tolerance relative 0, absolute 2e-06)"
+    assert alpha["verification"] == (
+        "re-evaluated: every metric agrees (tolerance relative 0, absolute 2e-06; "
+        "trajectory values relative 0, absolute 0.001)"
+    )
     assert alpha["submission"]["path"] == "leaderboard/submissions/alpha.json"
 
 

@@ -46,6 +46,23 @@ def test_one_exact_tolerance():
     assert compare(3, 2, EXACT, "x") == ["x: claimed 3, re-evaluated 2"]
 
 
+def test_trajectory_values_agree_within_a_millimetre_and_nothing_else_does():
+    """Another CPU moves a trajectory by micrometres (Intel-evaluated entries re-evaluated on AMD: up to 1.5e-4 m
+    in a minimum distance); distances, returns and path lengths agree within 1e-3, every rate and count stays
+    within 2e-6, so a success rate cannot be nudged by a single episode of 1,000."""
+    where = "per_agent[0].episodes[24].min_distance[5]"
+    assert compare(1.500408, 1.500557, EXACT, where) == []
+    assert compare(-38.235949, -38.235978, EXACT, "per_agent[1].episodes[55].episode_return") == []
+    assert compare(0.5, 0.5012, EXACT, "per_agent[0].mean_min_clearance") == [
+        "per_agent[0].mean_min_clearance: claimed 0.5, re-evaluated 0.5012"
+    ]
+    assert compare(0.801, 0.8, EXACT, "per_agent[0].final_success") == [
+        "per_agent[0].final_success: claimed 0.801, re-evaluated 0.8"
+    ]
+    assert compare(0.8005, 0.8, EXACT, "metrics.iqm_final_success.value") != []
+    assert compare(12.0005, 12.0, EXACT, "per_agent[0].mean_episode_length") != []  # a count's mean: exact
+
+
 @pytest.fixture(scope="module")
 def evaluated_repo(tmp_path_factory) -> tuple[Path, dict]:
     """A repository root with two tiny trained PPO agents, their Monitor logs and the evaluator's result."""
@@ -107,7 +124,10 @@ def test_a_correct_submission_verifies(evaluated_repo):
     outcome = verify_submission(validate_submission(path, root), root, reevaluate)
     assert outcome.differences == ()
     assert outcome.verified
-    assert outcome.summary() == "re-evaluated: every metric agrees (tolerance relative 0, absolute 2e-06)"
+    assert outcome.summary() == (
+        "re-evaluated: every metric agrees (tolerance relative 0, absolute 2e-06; "
+        "trajectory values relative 0, absolute 0.001)"
+    )
     path.unlink()
 
 
