@@ -51,8 +51,9 @@ class AUVEnv(gym.Env):
     Eq. 10-16 (SPEC §3): `r_t = -k_t (rho_t / (sqrt(x_max^2 + y_max^2) - phi_t) + |psi - oh| / pi)`;
     `r_o = -k_o ((1 - rho_bar_o) + (1 - |alpha_bar_o|))` for the nearest detected obstacle, with
     `k_o = k_o1 + E_r k_o2` (E_r = 1 inside the unsafe circle); events: -5 on entering an unsafe zone, -20 on a
-    collision or on leaving the arena, +15 on reaching the target. Each term is in `info["reward_terms"]`.
-    `reward="plain"` sets `k_o2 = 0`.
+    collision or on leaving the arena (-100 on the barrier scenarios, v1 and later), +15 on reaching the target.
+    Not in the paper: `progress = k_p (rho_t before - rho_t after)`, k_p = 1 on the v3 random scenarios, else 0.
+    Each term is in `info["reward_terms"]`. `reward="plain"` sets `k_o2 = 0`.
 
     ## Starting State
     The scenario's start (by default (0, 0), heading 0; random in the v1 random scenarios, with a random target),

@@ -185,16 +185,8 @@ def _v2(v1: Scenario) -> Scenario:
 
 _SCENARIOS = _SCENARIOS + tuple(_v2(s) for s in _SCENARIOS if s.version == 1)
 
-# v3 of the main track: v2's walls, gaps, plugs and movers drawn from the same uniforms, set 10-18 m farther
-# apart, and a reward that pays for getting farther along. v2's learnability pilot (ET-SAC-ERE, 150k env steps)
-# reached 0.09-0.10 held-out success against 0.00 for its blind twin, for two reasons that are not sensing:
-# * room: a gap lies up to 24 m across from the previous one, and an S-turn of 24 m at the REMUS 100's 17 m
-#   full-rudder radius takes about 32 m along x (sqrt(4 R d - d^2)), all of the ~30 m between one wall's 13-16 m
-#   thick obstacles and the next: only a near-perfect full-rudder manoeuvre got through. 60-66 m between walls
-#   (first wall 55-60 m from the start) leaves 45-50 m;
-# * reward: Eq. 11 costs about 0.25 a step, so passing a wall and crashing at the next returned less than crashing
-#   at the first. The progress term (reward.progress_reward, k_p = 1 per metre) makes an episode that gets
-#   farther along always earn more.
+# v3 of the main track: v2's walls farther apart and the progress term in the reward (why: _V3_WHY below and
+# docs/scenarios.md, "Why v3"). Every other quantity is drawn from the same uniforms, seed for seed.
 _V3_LAYOUT = {
     "arena": (-10.0, 250.0, -32.0, 32.0),
     "first_barrier_x": (55.0, 60.0),
