@@ -5,8 +5,8 @@
 #          before v1 set collision and out-of-bounds penalties of -100: both twins learned to crash at wall 1);
 #   v2/    RandomStatic-v2, with the held-out curve (100 test seeds every 10,000 env steps, heldout.csv);
 #   v3/    RandomStatic-v3 (room between walls and the progress term), with the held-out curve.
-# Resumable: a finished run is skipped, an interrupted one resumes from its checkpoint. The v1 and v2 pilots run
-# four workers at a time (two sighted, two blind), the v3 pilot two (one seed's pair).
+# Resumable: a finished run is skipped, an interrupted one resumes from its checkpoint. The v1 pilot runs four
+# workers at a time (two sighted, two blind), the v2 and v3 pilots two (one seed's pair; v2's first ran four).
 #   bash leaderboard/reference/pilot/run_pilot.sh          # every pilot
 #   bash leaderboard/reference/pilot/run_pilot.sh v3       # one of runs, v2, v3
 set -euo pipefail
@@ -28,15 +28,14 @@ want runs && for seed in 0 1; do
     done
 done
 wait
-want v2 && for seed in 0 1; do
-    for kind in et blind; do
-        run RandomStatic-v2 "$pilot/v2" "$seed" "$kind" --heldout-every 10000 > "$pilot/v2.$kind$seed.log" 2>&1 &
+with_curve() {  # version: the pilot on RandomStatic-v<version> into $pilot/v<version>/, one seed's pair at a time
+    for seed in 0 1; do
+        for kind in et blind; do
+            run "RandomStatic-v$1" "$pilot/v$1" "$seed" "$kind" --heldout-every 10000 \
+                > "$pilot/v$1.$kind$seed.log" 2>&1 &
+        done
+        wait
     done
-done
-wait
-want v3 && for seed in 0 1; do
-    for kind in et blind; do
-        run RandomStatic-v3 "$pilot/v3" "$seed" "$kind" --heldout-every 10000 > "$pilot/v3.$kind$seed.log" 2>&1 &
-    done
-    wait
-done
+}
+if want v2; then with_curve 2; fi
+if want v3; then with_curve 3; fi
