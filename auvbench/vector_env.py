@@ -401,8 +401,7 @@ class AUVVectorEnv(VectorEnv):
             entered = self._events(slice(None))
             self.min_distances = np.minimum(self.min_distances, self.obstacle_distances)
             terms = self._reward_terms(entered)
-            rewards = terms["target"] + terms["obstacle"] + terms["unsafe"] + terms["collision"]
-            rewards = rewards + terms["out_of_bounds"] + terms["success"] + terms["progress"]
+            rewards = sum(terms[name] for name in TERM_NAMES)  # reward.total_reward, in Eq. 16's order
         terminated = self.collision | self.success | self.out_of_bounds
         truncated = self.steps >= self.max_episode_steps
         ended = terminated | truncated
