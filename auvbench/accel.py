@@ -3,7 +3,7 @@
 The scalar kernels of :mod:`auvbench.dynamics` are plain ``math`` over floats and tuples, so ``numba.njit``
 compiles them unchanged. This module compiles copies of them (the originals stay pure Python), the batched
 env's loops of :mod:`auvbench.vector_kernels`, and hands them to the single env (:func:`accelerate`) and to
-the batched env (:func:`batch_stepper`, :func:`compiled_vector_kernels`). Nothing here runs at
+the batched env (:func:`batch_stepper`, :func:`vector_kernel_functions`). Nothing here runs at
 ``import auvbench``: numba is imported on the first call.
 
 * Same numbers: the compiled scalar kernels use the same libm calls in the same order, so they return exactly
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import inspect
 import math
 import os
 import types
@@ -53,8 +54,21 @@ def numba_available() -> bool:
     try:
         import numba  # noqa: F401
     except ImportError:
+        _warn_numba_missing()
         return False
     return True
+
+
+@cache
+def _warn_numba_missing() -> None:
+    """One warning per process that the pure-Python fallback runs (numba is a dependency, so it failed to
+    install or import)."""
+    warnings.warn(
+        "numba cannot be imported: auvbench runs its pure-Python fallback (the same definitions, several times "
+        "slower); install numba (pip install numba) for full speed",
+        RuntimeWarning,
+        stacklevel=3,
+    )
 
 
 def _step_all(
@@ -180,19 +194,25 @@ def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None
 
 
 @cache
-def compiled_vector_kernels() -> dict[str, Callable[..., None]] | None:
-    """The loops of :mod:`auvbench.vector_kernels` (``post_step``, ``move_obstacles``) compiled by numba, or None
-    without numba."""
+def vector_kernel_functions() -> dict[str, Callable[..., None]]:
+    """The loops of :mod:`auvbench.vector_kernels` (``post_step``, ``move_obstacles``) compiled by numba, or the
+    same functions run as plain Python without numba (one definition either way; plain Python is far slower)."""
+    from auvbench import perception, reward, vector_kernels
+
     if not numba_available():
-        return None
+        return {name: getattr(vector_kernels, name) for name in ("post_step", "move_obstacles")}
     import numba
 
-    from auvbench import vector_kernels
-
+    names = (*vector_kernels.EQUATIONS, "clip", "post_step", "move_obstacles")
+    # numba validates a cached function by its own source file only; the loops call equations and read constants
+    # of other modules, so every clone is named by a digest of those modules' sources: an edit to any of them
+    # compiles afresh.
+    sources = "".join(inspect.getsource(module) for module in (vector_kernels, perception, reward))
+    digest = hashlib.sha1(sources.encode()).hexdigest()[:12]
     module_globals = dict(vars(vector_kernels))
-    for name in ("wrap", "clip", "post_step", "move_obstacles"):
-        function = getattr(vector_kernels, name)
-        module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
+    for name in names:
+        clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}")
+        module_globals[name] = numba.njit(cache=True)(clone)
     return {name: module_globals[name] for name in ("post_step", "move_obstacles")}
 
 
@@ -327,4 +347,4 @@ def batch_stepper(model: VehicleModel) -> BatchStepper:
     return simd_step
 
 
-__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "compiled_vector_kernels", "numba_available"]
+__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "numba_available", "vector_kernel_functions"]

@@ -21,7 +21,14 @@ from auvbench import perception as pc
 from auvbench.accel import bound_kernel
 from auvbench.dynamics import VehicleModel, VehicleState
 from auvbench.observations import UNDETECTED_SLOT
-from auvbench.reward import RewardConfig
+from auvbench.reward import (
+    RewardConfig,
+    coefficient_vector,
+    obstacle_gain,
+    obstacle_reward,
+    progress_reward,
+    target_reward,
+)
 from auvbench.scenarios import Motion, ScenarioSpec
 from auvbench.world import END_TOLERANCE, StepEvents, World
 
@@ -107,20 +114,10 @@ def _move_obstacles(world: World, motions: list, dt: float) -> None:
     world.obstacle_velocities = velocities
 
 
-def reward_constants(config: RewardConfig) -> tuple[float, float, float, bool, float, float, float, float, float]:
-    """(k_t, k_o1, effective k_o2, charge unsafe once, unsafe, collision, out-of-bounds penalties, success bonus,
-    k_p)."""
-    return (
-        config.k_t,
-        config.k_o1,
-        config.effective_k_o2,
-        config.unsafe_penalty_mode == "once",
-        config.unsafe_penalty,
-        config.collision_penalty,
-        config.out_of_bounds_penalty,
-        config.success_bonus,
-        config.k_p,
-    )
+def reward_constants(config: RewardConfig) -> tuple[float | bool, ...]:
+    """``reward.coefficient_vector(config)`` (k_t, k_o1, effective k_o2, unsafe, collision, out-of-bounds
+    penalties, success bonus, k_p), then whether the unsafe penalty is charged once per entry."""
+    return (*coefficient_vector(config), config.unsafe_penalty_mode == "once")
 
 
 def fused_step(
@@ -134,7 +131,8 @@ def fused_step(
 ) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
     """Advance ``world`` one step under the rudder command (rad); returns (observation, reward, terminated,
     info) as ``AUVEnv.step`` builds them from the reference functions. ``rewards`` is :func:`reward_constants`;
-    ``rng`` draws the sensor noise (per obstacle: range, then bearing), as ``observations.measured_obstacles``."""
+    ``rng`` draws the sensor noise (per obstacle: range, then bearing), as ``observations.measured_obstacles``,
+    all in one call."""
     (
         obstacles, (tx, ty), target_radius, (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
         sensor_range, dt, motions, all_static, plain_rudder, range_std, bearing_std, kernel,
@@ -157,6 +155,10 @@ def fused_step(
     collision = entered = False
     nearest = None
     minima: list[float] = []
+    # The sensor noise of every obstacle in one draw: the same normals, in the same order, as one
+    # standard_normal() per noisy quantity (range, then bearing, obstacle by obstacle).
+    noisy = bool(range_std) + bool(bearing_std)
+    normals = iter(rng.standard_normal(noisy * len(positions)).tolist()) if noisy else None
     for (px, py), (radius, collision_radius, unsafe_radius, reach), was_unsafe, minimum in zip(
         positions, obstacles, world.events.unsafe, world.min_distances
     ):
@@ -171,20 +173,22 @@ def fused_step(
             collision = True
         if is_unsafe and not was_unsafe:
             entered = True
+        is_detected = d <= reach  # Eq. 5 on the true distance (reward, info)
+        detected.append(is_detected)
+        if not (is_detected or range_std or bearing_std or d <= reach + pc.REACH_MARGIN):
+            continue  # out of reach, and its measured distance (d up to rounding) too: no slot, no bearing
         x_r = cos_psi * dx + sin_psi * dy  # Eq. 1
         y_r = -sin_psi * dx + cos_psi * dy
         alpha = atan2(y_r, x_r)  # Eq. 3
-        is_detected = d <= reach  # Eq. 5 on the true distance (reward, info)
-        detected.append(is_detected)
         if is_detected:
             surface = d - radius
             if nearest is None or surface < nearest[0]:
                 nearest = (surface, alpha, is_unsafe)
         rho = hypot(x_r, y_r)  # Eq. 2, the measured distance (observation)
         if range_std:
-            rho = max(0.0, rho + range_std * float(rng.standard_normal()))
+            rho = max(0.0, rho + range_std * next(normals))
         if bearing_std:
-            alpha = pc.wrap_angle(alpha + bearing_std * float(rng.standard_normal()))
+            alpha = pc.wrap_angle(alpha + bearing_std * next(normals))
         if rho <= reach:
             rho_o = pc.triggered_distance(1.0, rho, radius, sensor_range)  # Eq. 6-9 with E_d = 1
             slot_values.append((rho_o / sensor_range, pc.triggered_bearing(1.0, alpha) / _PI))
@@ -195,13 +199,14 @@ def fused_step(
     world.events = StepEvents(distances, collision, out_of_bounds, success, unsafe, entered, rho_t, approach)
     world.min_distances = minima
     # reward.reward_terms (Eq. 10-15).
-    k_t, k_o1, k_o2, charge_once, unsafe_penalty, collision_penalty, out_of_bounds_penalty, success_bonus, k_p = rewards
+    k_t, k_o1, k_o2, unsafe_penalty, collision_penalty, out_of_bounds_penalty, success_bonus, k_p, charge_once = rewards
     desired = atan2(ty - y, tx - x)  # Eq. 4
-    r_t = -k_t * (rho_t / target_scale + abs(pc.wrap_angle(psi - desired)) / _PI)
+    r_t = target_reward(k_t, rho_t / target_scale, psi, desired)
     r_o = 0.0
     if nearest is not None:
         surface, alpha, is_unsafe = nearest
-        r_o = -(k_o1 + (1.0 if is_unsafe else 0.0) * k_o2) * ((1.0 - surface / sensor_range) + (1.0 - abs(alpha / _PI)))
+        k_o = obstacle_gain(k_o1, k_o2, 1.0 if is_unsafe else 0.0)
+        r_o = obstacle_reward(k_o, pc.normalised_distance(surface, sensor_range), pc.normalised_bearing(alpha))
     is_success = success and not collision
     inside = True in unsafe
     terms = {  # reward.event_reward (Eq. 15) for the events
@@ -211,7 +216,7 @@ def fused_step(
         "collision": collision_penalty if collision else 0.0,
         "out_of_bounds": out_of_bounds_penalty if out_of_bounds else 0.0,
         "success": success_bonus if is_success else 0.0,
-        "progress": k_p * approach,  # reward.progress_reward
+        "progress": progress_reward(k_p, approach),
     }
     # EventTriggeredObservation.observe: header (Eq. 4) and the nearest detected slots, clipped to [-1, 1].
     if len(slot_values) > 1:

@@ -9,6 +9,10 @@ from __future__ import annotations
 import math
 
 TWO_PI = 2.0 * math.pi
+REACH_MARGIN = 1e-6
+"""m. The measured distance ``hypot(x_r, y_r)`` (Eq. 2) equals the centre distance ``hypot(dx, dy)`` up to a few
+ulps (about 1e-14 m at 100 m): without range noise, an obstacle farther than its reach by more than this is
+measured beyond it too, so the steps skip its bearing and slot."""
 
 
 def wrap_angle(angle: float) -> float:

@@ -141,6 +141,26 @@ every info carries the same keys). ``progress`` comes last: with ``k_p = 0`` it 
 leaves every earlier reward's float unchanged."""
 
 
+COEFFICIENT_NAMES = (
+    "k_t",
+    "k_o1",
+    "effective_k_o2",
+    "unsafe_penalty",
+    "collision_penalty",
+    "out_of_bounds_penalty",
+    "success_bonus",
+    "k_p",
+)
+"""The :class:`RewardConfig` values the compiled steps read, in the order of :func:`coefficient_vector` (the fused
+single-env step and the batched env's kernel take them as one vector, so this is the one place that orders them)."""
+
+
+def coefficient_vector(config: RewardConfig) -> tuple[float, ...]:
+    """``config``'s values named by :data:`COEFFICIENT_NAMES`, in that order (as given: an int coefficient stays an
+    int, so the fused step's terms keep the reference's types)."""
+    return tuple(getattr(config, name) for name in COEFFICIENT_NAMES)
+
+
 def total_reward(terms: dict[str, float]) -> float:
     """Eq. 16: ``r_total = r_t + r_o + r_e`` (the sum of every named term)."""
     return sum(terms.values())

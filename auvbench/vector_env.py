@@ -6,18 +6,20 @@ the same trajectories to 1e-9 for the same seeds and actions (``tests/test_vecto
 
 * Seeding as gymnasium's vector envs: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (a list gives one seed
   per env); each sub-env has its own generator, used exactly as the single env uses its ``np_random`` (the
-  random layout seed of a reset without seed, then the sensor noise), so noisy variants draw the same numbers.
+  random layout seed of a reset without seed, then the sensor noise), so noisy variants draw the same numbers
+  (drawn ahead in blocks per sub-env, :mod:`auvbench.normal_streams`, and handed out in the same order).
 * Random layouts come from each sub-env's layout seed (``options["layout_seed"]``, an int or one per env, else
   the reset seed, else a training seed drawn from its generator), like the single env.
 * Autoreset: gymnasium 1.x's next-step mode (default): the step after an episode ends resets that sub-env
   (its action is ignored; reward 0, not terminated, not truncated, the reset's observation). ``autoreset_mode=
   "Disabled"`` leaves finished sub-envs running until ``reset(options={"reset_mask": mask})``.
-* Compute: with numba (``auvbench[fast]``) the dynamics run compiled over the batch (``remus100`` vectorised,
-  to about 1e-14 of the scalar kernel; ``nomoto`` the scalar kernel, the same floats; see
-  :func:`auvbench.accel.batch_stepper`) and events, reward, obstacle motion and the et/oracle observation in
-  compiled loops (:mod:`auvbench.vector_kernels`); without numba (or for the sonar), numpy over ``(num_envs,
-  max_obstacles)`` arrays and the model's numpy ``step_batch``. Layouts with fewer obstacles are padded with
-  masked slots.
+* Compute: state in ``(num_envs, max_obstacles)`` arrays (layouts with fewer obstacles are padded with masked
+  slots). Events, reward, obstacle motion and the et/oracle observation run in the loops of
+  :mod:`auvbench.vector_kernels`, compiled by numba (a dependency) or, without it, as the same plain-Python
+  functions; the sonar observation takes its header from them and casts its rays in numpy. The dynamics run
+  compiled over the batch (``remus100`` vectorised, to about 1e-14 of the scalar kernel; ``nomoto`` the scalar
+  kernel, the same floats; see :func:`auvbench.accel.batch_stepper`), or without numba the model's numpy
+  ``step_batch``.
 * ``info`` holds arrays: ``is_success``, ``collision``, ``out_of_bounds``, ``unsafe``, ``layout_seed``,
   ``position`` ``(num_envs, 2)``, ``heading``, ``obstacle_distances`` ``(num_envs, max_obstacles)`` (NaN in padded
   slots) and the ``reward_terms`` by name, every step; ``min_distance`` and ``min_clearance`` (NaN in padded
@@ -40,36 +42,26 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from auvbench.accel import batch_stepper, compiled_vector_kernels
+from auvbench.accel import batch_stepper, vector_kernel_functions
 from auvbench.array_info import REWARD_PREFIX
 from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
+from auvbench.normal_streams import NormalStreams
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation, blind_out
-from auvbench.reward import TERM_NAMES
+from auvbench.reward import TERM_NAMES, coefficient_vector
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig, draw_arrays
 from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
 
-_PI = math.pi
-_TWO_PI = 2.0 * math.pi
 _FAR = 1.0e6  # m: where padded obstacle slots sit (they are masked out everywhere as well)
 
 # Per-layout constants and initial state, one row per sub-env (shapes without the batch axis).
 _STATIC_FIELDS = (
-    "mask", "radius", "collision_radius", "unsafe_radius", "detection_radius", "moving", "end_a", "unit",
+    "mask", "radius", "collision_radius", "unsafe_radius", "moving", "end_a", "unit",
     "length", "speed", "target", "target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range",
     "current", "range_std", "bearing_std", "failure_step", "failure_stuck", "failure_factor",
 )  # fmt: skip
-
-
-def _wrap(angle: np.ndarray) -> np.ndarray:
-    """:func:`auvbench.perception.wrap_angle` over arrays (numpy's float remainder is Python's)."""
-    return np.remainder(angle + _PI, _TWO_PI) - _PI
-
-
-def _clip(value: np.ndarray) -> np.ndarray:
-    return np.minimum(np.maximum(value, -1.0), 1.0)
 
 
 @lru_cache(maxsize=2 * (len(TRAIN_SEEDS) + len(TEST_SEEDS)))
@@ -97,7 +89,6 @@ def _layout_arrays(layout: ScenarioSpec, k: int, model: VehicleModel) -> dict[st
         "radius": padded([o.radius for o in obstacles], 1.0),
         "collision_radius": padded([layout.collision_radius(o) for o in obstacles], -1.0),
         "unsafe_radius": padded([layout.unsafe_radius(o) for o in obstacles], -1.0),
-        "detection_radius": padded([o.radius + layout.sensor_range for o in obstacles], -1.0),
         "moving": np.asarray([m is not None for m in motions] + [False] * pad),
         "end_a": padded([m.end_a if m is not None else (0.0, 0.0) for m in motions], (0.0, 0.0)),
         "unit": padded(units, (0.0, 0.0)),
@@ -128,7 +119,7 @@ def _layout_arrays(layout: ScenarioSpec, k: int, model: VehicleModel) -> dict[st
 
 
 class AUVVectorEnv(VectorEnv):
-    """``num_envs`` copies of :class:`~auvbench.env.AUVEnv` stepped together with numpy (see the module doc).
+    """``num_envs`` copies of :class:`~auvbench.env.AUVEnv` stepped together over arrays (see the module doc).
 
     Args:
         num_envs: number of sub-environments.
@@ -180,6 +171,7 @@ class AUVVectorEnv(VectorEnv):
         # that replace layout values take the spec path.
         self._draws_barriers = isinstance(self.scenario.random, BarrierLayoutConfig) and not self.template._overrides
         self._rngs: list[np.random.Generator | None] = [None] * num_envs
+        self._normals = NormalStreams(self._rngs)  # their sensor noise, drawn ahead in blocks
         n, k = num_envs, self.slots
         self.layout_seed = np.zeros(n, dtype=np.int64)
         # Every per-layout constant lives in one float table and one bool table (a reset is one row copy each);
@@ -218,24 +210,16 @@ class AUVVectorEnv(VectorEnv):
         self._stuck = np.full(n, np.nan)
         self._needs_reset = np.zeros(n, dtype=bool)
         kind = self.observation_type
+        if not isinstance(kind, (EventTriggeredObservation, OracleObservation, SonarObservation)):
+            raise TypeError(f"no batched version of observation type {type(kind).__name__}")
         self._blind = getattr(kind, "blind", False)
-        kernels = compiled_vector_kernels()
-        self._post_step = None if kernels is None or isinstance(kind, SonarObservation) else kernels["post_step"]
-        self._move_kernel = None if kernels is None else kernels["move_obstacles"]
+        kernels = vector_kernel_functions()
+        self._post_step, self._move_kernel = kernels["post_step"], kernels["move_obstacles"]
+        # The kernel writes the et/oracle observation; a sonar observation takes only its header (Eq. 4) from it.
+        self._sonar_header = np.zeros((n, 4), dtype=np.float32) if isinstance(kind, SonarObservation) else None
         self._noise_table = np.zeros((n, k, 2))
         config = self.reward_config
-        self._coefficients = np.asarray(
-            [
-                config.k_t,
-                config.k_o1,
-                config.effective_k_o2,
-                config.unsafe_penalty,
-                config.collision_penalty,
-                config.out_of_bounds_penalty,
-                config.success_bonus,
-                config.k_p,
-            ]
-        )
+        self._coefficients = np.asarray(coefficient_vector(config), dtype=np.float64)  # reward.COEFFICIENT_NAMES
         self._sonar_angles = (
             np.asarray(self.observation_type._angles) if isinstance(self.observation_type, SonarObservation) else None
         )
@@ -290,10 +274,9 @@ class AUVVectorEnv(VectorEnv):
         for i in indices:
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
+                self._normals.forget(i)
         self._reset_envs(indices, seeds, layout_seeds)
         self._needs_reset[indices] = False
-        if self._post_step is None:
-            self._observations[indices] = self._observe(indices)
         if self._blind:
             blind_out(self._observations)
         return self._observations.copy(), self._info(np.zeros(self.num_envs, dtype=bool), {})
@@ -311,6 +294,7 @@ class AUVVectorEnv(VectorEnv):
                 elif seeds[i] is not None:
                     self.layout_seed[i] = int(seeds[i])
                 else:
+                    self._normals.release(i)
                     self.layout_seed[i] = int(self._rngs[i].integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
         if self._draws_barriers:
             self._put_barrier_layouts(indices)
@@ -320,12 +304,8 @@ class AUVVectorEnv(VectorEnv):
         self._pending[indices] = 0.0
         self._stuck[indices] = np.nan
         self.in_unsafe_zone[indices] = False
-        if self._post_step is not None:  # events and the first observation (into self._observations)
-            self.min_distances[indices] = np.inf
-            self._compiled_post_step(indices, np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs))
-            return
-        self._events(indices)
-        self.min_distances[indices] = np.where(self._static["mask"][indices], self.obstacle_distances[indices], np.nan)
+        self.min_distances[indices] = np.inf  # events and the first observation (into self._observations)
+        self._post_step_rows(indices, np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs))
 
     def _put_layout_rows(self, indices: np.ndarray) -> None:
         """Copy the (cached) rows of the layouts of ``indices`` into the tables."""
@@ -352,7 +332,6 @@ class AUVVectorEnv(VectorEnv):
         s["radius"][indices] = np.where(mask, radius, 1.0)
         s["collision_radius"][indices] = np.where(mask, radius + first.collision_margin, -1.0)
         s["unsafe_radius"][indices] = np.where(mask, radius + first.unsafe_margin, -1.0)
-        s["detection_radius"][indices] = np.where(mask, radius + first.sensor_range, -1.0)
         s["moving"][indices] = moving
         s["end_a"][indices] = np.where(moving[..., None], end_a, 0.0)
         s["unit"][indices] = np.where(moving[..., None], (end_b - end_a) / length[..., None], 0.0)
@@ -393,15 +372,9 @@ class AUVVectorEnv(VectorEnv):
         self._advance_vehicle(self._applied_commands(commands))
         self._move_obstacles()
         self.steps += 1
-        if self._post_step is not None:
-            term_rows, rewards = np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs)
-            self._compiled_post_step(np.flatnonzero(active), term_rows, rewards)
-            terms = dict(zip(TERM_NAMES, term_rows))
-        else:
-            entered = self._events(slice(None))
-            self.min_distances = np.minimum(self.min_distances, self.obstacle_distances)
-            terms = self._reward_terms(entered)
-            rewards = sum(terms[name] for name in TERM_NAMES)  # reward.total_reward, in Eq. 16's order
+        term_rows, rewards = np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs)
+        self._post_step_rows(np.flatnonzero(active), term_rows, rewards)
+        terms = dict(zip(TERM_NAMES, term_rows))
         terminated = self.collision | self.success | self.out_of_bounds
         truncated = self.steps >= self.max_episode_steps
         ended = terminated | truncated
@@ -414,8 +387,6 @@ class AUVVectorEnv(VectorEnv):
             ended[indices] = False
             for value in terms.values():
                 value[indices] = 0.0
-        if self._post_step is None:
-            self._observations = self._observe(slice(None))
         if self._blind:
             blind_out(self._observations)
         info = self._info(ended, terms)
@@ -423,23 +394,24 @@ class AUVVectorEnv(VectorEnv):
             self._needs_reset = ended
         return self._observations.copy(), rewards, terminated, truncated, info
 
-    def _compiled_post_step(self, rows: np.ndarray, terms: np.ndarray, rewards: np.ndarray) -> None:
-        """Events, reward terms and observations of the sub-envs ``rows`` in one compiled loop
-        (:mod:`auvbench.vector_kernels`), drawing their sensor noise first as the single env does."""
+    def _post_step_rows(self, rows: np.ndarray, terms: np.ndarray, rewards: np.ndarray) -> None:
+        """Events, reward terms and observations of the sub-envs ``rows`` in one loop
+        (:func:`auvbench.vector_kernels.post_step`, compiled by numba), drawing their sensor noise first as the
+        single env does; a sonar observation is then cast over the batch (:meth:`_sonar`)."""
         s = self._static
         n = self.num_envs
         range_on = np.zeros(n, dtype=bool)
         bearing_on = np.zeros(n, dtype=bool)
         noise = self._noise_table
-        for j in rows[(s["range_std"][rows] > 0.0) | (s["bearing_std"][rows] > 0.0)]:
-            count = int(s["mask"][j].sum())
-            z = self._noise(int(j), count, with_bearing=True)
-            range_on[j] = s["range_std"][j] > 0.0
-            bearing_on[j] = s["bearing_std"][j] > 0.0
-            if range_on[j]:
-                noise[j, :count, 0] = s["range_std"][j] * z[:, 0]
-            if bearing_on[j]:
-                noise[j, :count, 1] = s["bearing_std"][j] * z[:, -1]
+        noisy = rows[(s["range_std"][rows] > 0.0) | (s["bearing_std"][rows] > 0.0)]
+        sonar = self._sonar_header is not None
+        if noisy.size and not sonar:  # the sonar draws its noise per ray, not per obstacle
+            range_noise, bearing_noise = self._sensor_noise(noisy, s["mask"][noisy].sum(axis=1))
+            width = range_noise.shape[1]
+            noise[noisy, :width, 0] = range_noise
+            noise[noisy, :width, 1] = bearing_noise
+            range_on[noisy] = s["range_std"][noisy] > 0.0
+            bearing_on[noisy] = s["bearing_std"][noisy] > 0.0
         oracle = isinstance(self.observation_type, OracleObservation)
         self._post_step(
             rows,
@@ -470,9 +442,12 @@ class AUVVectorEnv(VectorEnv):
             self._flags,
             terms,
             rewards,
-            self._observations,
+            self._sonar_header if sonar else self._observations,
             np.empty((self.slots, 2)),
         )
+        if sonar:
+            self._observations[rows, :4] = self._sonar_header[rows]
+            self._observations[rows, 4:] = self._sonar(rows)
 
     def _applied_commands(self, commands: np.ndarray) -> np.ndarray:
         """``World.applied_rudder_command`` over the batch: the action delay, then the rudder failure."""
@@ -501,175 +476,48 @@ class AUVVectorEnv(VectorEnv):
         moving = s["moving"]
         if not moving.any():
             return
-        dt = self.dt
-        if self._move_kernel is not None:
-            self._move_kernel(
-                self.obstacle_positions,
-                self.obstacle_velocities,
-                moving,
-                s["end_a"],
-                s["unit"],
-                s["length"],
-                s["speed"],
-                dt,
-                END_TOLERANCE,
-            )
-            return
-        position, velocity = self.obstacle_positions, self.obstacle_velocities
-        px, py = position[..., 0], position[..., 1]
-        ax, ay = s["end_a"][..., 0], s["end_a"][..., 1]
-        ux, uy = s["unit"][..., 0], s["unit"][..., 1]
-        length = s["length"]
-        along = (px - ax) * ux + (py - ay) * uy
-        heading_b = velocity[..., 0] * ux + velocity[..., 1] * uy > 0.0
-        direction = np.where(
-            along >= length - END_TOLERANCE, -1.0, np.where(along <= END_TOLERANCE, 1.0, np.where(heading_b, 1.0, -1.0))
+        self._move_kernel(
+            self.obstacle_positions,
+            self.obstacle_velocities,
+            moving,
+            s["end_a"],
+            s["unit"],
+            s["length"],
+            s["speed"],
+            self.dt,
+            END_TOLERANCE,
         )
-        travelled = np.minimum(np.maximum(along + direction * s["speed"] * dt, 0.0), length)
-        vx = (ax + travelled * ux - px) / dt
-        vy = (ay + travelled * uy - py) / dt
-        new_velocity = np.stack([np.where(moving, vx, 0.0), np.where(moving, vy, 0.0)], axis=-1)
-        moved = np.stack([px + new_velocity[..., 0] * dt, py + new_velocity[..., 1] * dt], axis=-1)
-        self.obstacle_positions = np.where(moving[..., None], moved, position)
-        self.obstacle_velocities = new_velocity
-
-    def _events(self, rows: np.ndarray | slice) -> np.ndarray:
-        """``World._events`` for the sub-envs ``rows``: sets distances and flags; returns "entered an unsafe zone"."""
-        s = self._static
-        vehicle = self.vehicle[rows]
-        x, y = vehicle[:, 0], vehicle[:, 1]
-        positions = self.obstacle_positions[rows]
-        mask = s["mask"][rows]
-        distances = np.hypot(positions[..., 0] - x[:, None], positions[..., 1] - y[:, None])
-        unsafe = (distances <= s["unsafe_radius"][rows]) & mask
-        entered = (unsafe & ~self.in_unsafe_zone[rows]).any(axis=1)
-        arena, target = s["arena"][rows], s["target"][rows]
-        self.obstacle_distances[rows] = np.where(mask, distances, np.nan)
-        self.detected[rows] = (distances <= s["detection_radius"][rows]) & mask
-        self.in_unsafe_zone[rows] = unsafe
-        self.collision[rows] = ((distances <= s["collision_radius"][rows]) & mask).any(axis=1)
-        self.out_of_bounds[rows] = ~((arena[:, 0] <= x) & (x <= arena[:, 1]) & (arena[:, 2] <= y) & (y <= arena[:, 3]))
-        rho_t = np.hypot(target[:, 0] - x, target[:, 1] - y)
-        self.success[rows] = rho_t <= s["target_radius"][rows]
-        self._approach[rows] = self.target_distance[rows] - rho_t  # meaningless at a reset, where no term is paid
-        self.target_distance[rows] = rho_t
-        return entered
-
-    def _reward_terms(self, entered: np.ndarray) -> dict[str, np.ndarray]:
-        """``reward.reward_terms`` (Eq. 11, 13, 15) over the batch, with the same arithmetic."""
-        config, s = self.reward_config, self._static
-        x, y, psi = self.vehicle[:, 0], self.vehicle[:, 1], self.vehicle[:, 2]
-        target = s["target"]
-        rho_bar_t = np.hypot(target[:, 0] - x, target[:, 1] - y) / s["target_scale"]
-        desired = np.arctan2(target[:, 1] - y, target[:, 0] - x)
-        r_t = -config.k_t * (rho_bar_t + np.abs(_wrap(psi - desired)) / _PI)
-        surface = np.where(self.detected, self.obstacle_distances - s["radius"], np.inf)
-        nearest = surface.argmin(axis=1)
-        rows = np.arange(self.num_envs)
-        any_detected = self.detected.any(axis=1)
-        px = self.obstacle_positions[rows, nearest, 0] - x
-        py = self.obstacle_positions[rows, nearest, 1] - y
-        cos_psi, sin_psi = np.cos(psi), np.sin(psi)
-        alpha = np.arctan2(-sin_psi * px + cos_psi * py, cos_psi * px + sin_psi * py)
-        e_r = np.where(self.in_unsafe_zone[rows, nearest], 1.0, 0.0)
-        k_o = config.k_o1 + e_r * config.effective_k_o2
-        rho_bar_o = np.where(any_detected, surface[rows, nearest], 0.0) / s["sensor_range"]
-        r_o = np.where(any_detected, -k_o * ((1.0 - rho_bar_o) + (1.0 - np.abs(alpha / _PI))), 0.0)
-        charged = entered if config.unsafe_penalty_mode == "once" else self.in_unsafe_zone.any(axis=1)
-        return {
-            "target": r_t,
-            "obstacle": r_o,
-            "unsafe": np.where(charged, config.unsafe_penalty, 0.0),
-            "collision": np.where(self.collision, config.collision_penalty, 0.0),
-            "out_of_bounds": np.where(self.out_of_bounds, config.out_of_bounds_penalty, 0.0),
-            "success": np.where(self.success & ~self.collision, config.success_bonus, 0.0),
-            "progress": config.k_p * self._approach,
-        }
 
     # Observation -------------------------------------------------------------------------------------------
 
-    @staticmethod
-    def _index(rows: np.ndarray | slice, local: int) -> int:
-        """The sub-env index of position ``local`` in ``rows``."""
-        return int(local) if isinstance(rows, slice) else int(rows[local])
+    def _sensor_noise(
+        self, rows: np.ndarray, items: np.ndarray, with_bearing: bool = True
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Range and bearing noise (m, rad) of the sub-envs ``rows``, for ``items[r]`` measured items each, as two
+        ``(len(rows), max(items))`` arrays (zero past a row's items and where a std is zero).
 
-    def _noise(self, row: int, count: int, with_bearing: bool) -> np.ndarray | None:
-        """Standard normals of sub-env ``row`` in the single env's order: per item (range, then bearing)."""
+        Drawn in the single env's order: per item its range, then its bearing, each only if its std is positive
+        (``bearing_std * z`` is added to the bearing, ``range_std * z`` to the range, as
+        ``EventTriggeredObservation.observe`` does)."""
         s = self._static
-        columns = int(s["range_std"][row] > 0.0) + int(with_bearing and s["bearing_std"][row] > 0.0)
-        return self._rngs[row].standard_normal((count, columns)) if columns else None
-
-    def _measured(self, rows: np.ndarray | slice) -> tuple[np.ndarray, np.ndarray]:
-        """Centre distance (Eq. 2) and bearing (Eq. 3) of every obstacle, with the sensor noise."""
-        s = self._static
-        vehicle = self.vehicle[rows]
-        x, y, psi = vehicle[:, 0:1], vehicle[:, 1:2], vehicle[:, 2:3]
-        positions = self.obstacle_positions[rows]
-        dx = positions[..., 0] - x
-        dy = positions[..., 1] - y
-        cos_psi, sin_psi = np.cos(psi), np.sin(psi)
-        x_r = cos_psi * dx + sin_psi * dy
-        y_r = -sin_psi * dx + cos_psi * dy
-        rho, alpha = np.hypot(x_r, y_r), np.arctan2(y_r, x_r)
-        noisy = (s["range_std"][rows] > 0.0) | (s["bearing_std"][rows] > 0.0)
-        for local in np.flatnonzero(noisy):
-            j = self._index(rows, local)
-            n = int(s["mask"][j].sum())
-            z = self._noise(j, n, with_bearing=True)
-            range_std, bearing_std = s["range_std"][j], s["bearing_std"][j]
-            if range_std > 0.0:
-                rho[local, :n] = np.maximum(0.0, rho[local, :n] + range_std * z[:, 0])
-            if bearing_std > 0.0:
-                alpha[local, :n] = _wrap(alpha[local, :n] + bearing_std * z[:, -1])
-        return rho, alpha
-
-    def _header(self, rows: np.ndarray | slice, out: np.ndarray) -> None:
-        """``observations.header`` (Eq. 4) into ``out[:, :4]``."""
-        s = self._static
-        vehicle = self.vehicle[rows]
-        x, y = vehicle[:, 0], vehicle[:, 1]
-        target, spans = s["target"][rows], s["spans"][rows]
-        out[:, 0] = vehicle[:, 2] / _PI
-        out[:, 1] = np.arctan2(target[:, 1] - y, target[:, 0] - x) / _PI
-        out[:, 2] = _clip((target[:, 0] - x) / spans[:, 0])
-        out[:, 3] = _clip((target[:, 1] - y) / spans[:, 1])
-
-    def _observe(self, rows: np.ndarray | slice) -> np.ndarray:
-        """The float32 observations of the sub-envs ``rows`` (an index array or ``slice(None)``, all)."""
-        n = self.num_envs if isinstance(rows, slice) else len(rows)
-        out = np.empty((n, *self.single_observation_space.shape), dtype=np.float32)
-        self._header(rows, out)
-        kind = self.observation_type
-        if isinstance(kind, SonarObservation):
-            out[:, 4:] = self._sonar(rows)
-            return out
-        s = self._static
-        rho, alpha = self._measured(rows)
-        mask = s["mask"][rows]
-        radius = s["radius"][rows]
-        if isinstance(kind, EventTriggeredObservation):
-            sensor_range = s["sensor_range"][rows, None]
-            visible = (rho <= radius + sensor_range) & mask
-            rho_bar = (rho - radius) / sensor_range
-        elif isinstance(kind, OracleObservation):
-            visible = mask
-            rho_bar = (rho - radius) / s["diagonal"][rows, None]
-        else:
-            raise TypeError(f"no batched version of observation type {type(kind).__name__}")
-        alpha_bar = alpha / _PI
-        key = np.where(visible, rho_bar, np.inf)
-        order = key.argmin(axis=1)[:, None]
-        if kind.slots > 1 or ((key == np.take_along_axis(key, order, axis=1)) & visible).sum(axis=1).max() > 1:
-            # The single env sorts (rho_bar, alpha_bar) pairs: exact distance ties are broken by bearing.
-            order = np.lexsort((np.where(visible, alpha_bar, np.inf), key), axis=-1)[:, : kind.slots]
-        width = order.shape[1]
-        picked_visible = np.take_along_axis(visible, order, axis=1)
-        picked_rho = _clip(np.take_along_axis(rho_bar, order, axis=1))
-        picked_alpha = _clip(np.take_along_axis(alpha_bar, order, axis=1))
-        out[:, 4 : 4 + 2 * width : 2] = np.where(picked_visible, picked_rho, 1.0)
-        out[:, 5 : 5 + 2 * width : 2] = np.where(picked_visible, picked_alpha, 1.0)
-        out[:, 4 + 2 * width :] = 1.0  # slots beyond the obstacle count: undetected
-        return out
+        range_std = s["range_std"][rows]
+        bearing_std = s["bearing_std"][rows] if with_bearing else np.zeros(len(rows))
+        range_on, bearing_on = range_std > 0.0, bearing_std > 0.0
+        per_item = range_on.astype(np.int64) + bearing_on
+        z = self._normals.take(rows, items * per_item)
+        item = np.arange(int(items.max()) if items.size else 0)
+        if z.shape[1] == 0:
+            return np.zeros((len(rows), item.size)), np.zeros((len(rows), item.size))
+        range_index = np.minimum(item * per_item[:, None], z.shape[1] - 1)
+        bearing_index = np.minimum(item * per_item[:, None] + range_on[:, None], z.shape[1] - 1)
+        measured = item < items[:, None]
+        range_noise = np.where(
+            measured & range_on[:, None], range_std[:, None] * np.take_along_axis(z, range_index, axis=1), 0.0
+        )
+        bearing_noise = np.where(
+            measured & bearing_on[:, None], bearing_std[:, None] * np.take_along_axis(z, bearing_index, axis=1), 0.0
+        )
+        return range_noise, bearing_noise
 
     def _sonar(self, rows: np.ndarray | slice) -> np.ndarray:
         """``SonarObservation.observe`` over the batch: rays x obstacles, nearest surface hit per ray."""
@@ -689,10 +537,13 @@ class AUVVectorEnv(VectorEnv):
         candidate = np.where(entry < 0.0, np.where(along + half_chord >= 0.0, 0.0, np.inf), entry)
         sensor_range = s["sensor_range"][rows, None]
         hit = np.minimum(sensor_range, np.where(hits_circle, candidate, np.inf).min(axis=2))
-        for local in np.flatnonzero(s["range_std"][rows] > 0.0):
-            j = self._index(rows, local)
-            z = self._noise(j, len(self._sonar_angles), with_bearing=False)
-            hit[local] = np.minimum(s["sensor_range"][j], np.maximum(0.0, hit[local] + s["range_std"][j] * z[:, 0]))
+        indices = np.arange(self.num_envs)[rows]
+        local = np.flatnonzero(s["range_std"][indices] > 0.0)
+        if local.size:
+            noisy = indices[local]
+            rays = np.full(len(noisy), len(self._sonar_angles))
+            range_noise, _ = self._sensor_noise(noisy, rays, with_bearing=False)
+            hit[local] = np.minimum(sensor_range[local], np.maximum(0.0, hit[local] + range_noise))
         return hit / sensor_range
 
     # Info --------------------------------------------------------------------------------------------------

@@ -1,12 +1,14 @@
 """The batched env's events, reward and observation as one loop over the sub-envs, for numba (docs/speed.md).
 
 :func:`post_step` and :func:`move_obstacles` are plain Python over arrays and ``math`` so that ``numba.njit``
-compiles them (through :func:`auvbench.accel.compiled_vector_kernels`); they do per sub-env what
-``World._events``, ``reward.reward_terms``, the ``et``/``oracle`` observations (SPEC §3-§4, Eq. 1-16) and the
-scripted obstacle motion of ``world.py`` do, with the same scalar arithmetic but for one shortcut: the measured
-distance is taken as the centre distance (Eq. 2's body-frame distance equals it up to rounding). The
-numpy methods of :class:`~auvbench.vector_env.AUVVectorEnv` are the reference and the fallback without numba;
-``tests/test_vector_env.py`` checks both against the single env.
+compiles them (through :func:`auvbench.accel.vector_kernel_functions`); without numba they run as they are. They do
+per sub-env what ``World._events``, ``reward.reward_terms``, the ``et``/``oracle`` observations (SPEC §3-§4,
+Eq. 1-16) and the scripted obstacle motion of ``world.py`` do, calling the same equation functions for the reward
+terms (:data:`EQUATIONS`, compiled with the loop), and computing the measured distance in the body frame as the
+single env does (numba's ``hypot`` is the C library's, which differs from CPython's in the last bit of about 0.6%
+of results: an obstacle within one ulp of its reach can still be seen by one and not the other). Those reference
+modules are the spec;
+``tests/test_vector_env.py`` checks these loops, compiled and as plain Python, against the single env on every id.
 """
 
 from __future__ import annotations
@@ -15,13 +17,30 @@ import math
 
 import numpy as np
 
+from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
+    REACH_MARGIN,
+    TWO_PI,
+    desired_heading,
+    normalised_bearing,
+    normalised_distance,
+    wrap_angle,
+)
+from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, target_reward
+
+EQUATIONS = (
+    "wrap_angle",
+    "desired_heading",
+    "normalised_distance",
+    "normalised_bearing",
+    "target_reward",
+    "obstacle_gain",
+    "obstacle_reward",
+    "progress_reward",
+)
+"""The equation functions of :mod:`auvbench.perception` and :mod:`auvbench.reward` the loops call: numba compiles
+them with the loops (:func:`auvbench.accel.vector_kernel_functions`), so each equation has one definition."""
+
 _PI = math.pi
-_TWO_PI = 2.0 * math.pi
-
-
-def wrap(angle: float) -> float:
-    """:func:`auvbench.perception.wrap_angle`."""
-    return (angle + _PI) % _TWO_PI - _PI
 
 
 def clip(value: float) -> float:
@@ -46,7 +65,7 @@ def post_step(
     noise: np.ndarray,  # (N, K, 2) range and bearing noise already scaled by their std (zero if none)
     range_noisy: np.ndarray,  # (N,) range noise on
     bearing_noisy: np.ndarray,  # (N,) bearing noise on
-    coefficients: np.ndarray,  # k_t, k_o1, effective k_o2, unsafe, collision, out-of-bounds, success, k_p
+    coefficients: np.ndarray,  # reward.COEFFICIENT_NAMES: k_t, k_o1, eff. k_o2, unsafe, collision, oob, success, k_p
     charge_once: bool,  # unsafe_penalty_mode == "once"
     oracle: bool,  # oracle observation (every obstacle visible) instead of et
     in_unsafe: np.ndarray,  # (N, K) in: E_r of the last step; out: this step's
@@ -101,17 +120,22 @@ def post_step(
                 if nearest < 0 or surface < nearest_surface:
                     nearest = j
                     nearest_surface = surface
-            # Measured distance and bearing with the sensor noise, for the observation. The body-frame distance
-            # (Eq. 1-2) is the centre distance d up to rounding, and the bearing (Eq. 3) is needed only for a slot.
-            rho = d
+            # Measured distance (Eq. 1-2, body frame) and bearing (Eq. 3) with the sensor noise, for the observation,
+            # as the single env computes them; the body-frame distance equals d up to rounding, so an obstacle beyond
+            # its reach by more than REACH_MARGIN (without noise) cannot fill a slot and is skipped.
+            if not (oracle or range_noisy[i] or d <= radius[i, j] + sensor_range[i] + REACH_MARGIN):
+                continue
+            dx = px - x
+            dy = py - y
+            x_r = cos_psi * dx + sin_psi * dy
+            y_r = -sin_psi * dx + cos_psi * dy
+            rho = math.hypot(x_r, y_r)
             if range_noisy[i]:
                 rho = max(0.0, rho + noise[i, j, 0])
             if oracle or rho <= radius[i, j] + sensor_range[i]:  # Eq. 5 on the measured distance
-                dx = px - x
-                dy = py - y
-                alpha = math.atan2(-sin_psi * dx + cos_psi * dy, cos_psi * dx + sin_psi * dy)
+                alpha = math.atan2(y_r, x_r)
                 if bearing_noisy[i]:
-                    alpha = wrap(alpha + noise[i, j, 1])
+                    alpha = wrap_angle(alpha + noise[i, j, 1])
                 keys[count, 0] = (rho - radius[i, j]) / scale[i]  # Eq. 6, 8 (E_d = 1)
                 keys[count, 1] = alpha / _PI  # Eq. 7, 9
                 count += 1
@@ -125,24 +149,22 @@ def post_step(
         flags[i, 0] = collision
         flags[i, 1] = out_of_bounds
         flags[i, 2] = success
-        # Reward, Eq. 11, 13-16 and the progress term.
-        desired = math.atan2(ty - y, tx - x)
-        rho_bar_t = rho_t / target_scale[i]
-        r_t = -k_t * (rho_bar_t + abs(wrap(psi - desired)) / _PI)
+        # Reward (reward.reward_terms): Eq. 11, 13-15 and the progress term, one line each; Eq. 16 sums them.
+        desired = desired_heading(x, y, tx, ty)
+        r_t = target_reward(k_t, rho_t / target_scale[i], psi, desired)
         r_o = 0.0
         if nearest >= 0:
             dx = positions[i, nearest, 0] - x
             dy = positions[i, nearest, 1] - y
             alpha = math.atan2(-sin_psi * dx + cos_psi * dy, cos_psi * dx + sin_psi * dy)
-            e_r = 1.0 if in_unsafe[i, nearest] else 0.0
-            k_o = k_o1 + e_r * k_o2
-            r_o = -k_o * ((1.0 - nearest_surface / sensor_range[i]) + (1.0 - abs(alpha / _PI)))
+            k_o = obstacle_gain(k_o1, k_o2, 1.0 if in_unsafe[i, nearest] else 0.0)
+            r_o = obstacle_reward(k_o, normalised_distance(nearest_surface, sensor_range[i]), normalised_bearing(alpha))
         charged = entered if charge_once else inside
         r_u = coefficients[3] if charged else 0.0
         r_c = coefficients[4] if collision else 0.0
         r_b = coefficients[5] if out_of_bounds else 0.0
         r_s = coefficients[6] if success and not collision else 0.0
-        r_p = coefficients[7] * approach
+        r_p = progress_reward(coefficients[7], approach)
         terms[0, i] = r_t
         terms[1, i] = r_o
         terms[2, i] = r_u

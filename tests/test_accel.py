@@ -60,3 +60,37 @@ def test_bound_kernel_returns_the_same_floats(name):
     kernel = accel.bound_kernel(accel.accelerate(model), 0.5, 5)
     for state, command, current in _random_states(100, seed=3):
         assert VehicleState._make(kernel(*state, command, *current)) == model.step(state, command, current, 0.5, 5)
+
+
+def test_a_missing_numba_gives_one_warning_and_the_plain_python_loops(monkeypatch):
+    import sys
+    import warnings
+
+    from auvbench import vector_kernels
+
+    monkeypatch.delenv(accel.ENV_SWITCH, raising=False)
+    monkeypatch.setitem(sys.modules, "numba", None)  # import numba raises ImportError
+    accel._warn_numba_missing.cache_clear()
+    accel.vector_kernel_functions.cache_clear()
+    try:
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            assert not accel.numba_available()
+            assert not accel.numba_available()
+            kernels = accel.vector_kernel_functions()
+        messages = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
+        assert len(messages) == 1 and messages[0].startswith("numba cannot be imported: auvbench runs its pure-Python")
+        assert kernels == {"post_step": vector_kernels.post_step, "move_obstacles": vector_kernels.move_obstacles}
+    finally:
+        accel._warn_numba_missing.cache_clear()
+        accel.vector_kernel_functions.cache_clear()
+
+
+def test_switching_numba_off_gives_no_warning(monkeypatch):
+    import warnings
+
+    monkeypatch.setenv(accel.ENV_SWITCH, "0")
+    accel._warn_numba_missing.cache_clear()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert not accel.numba_available()

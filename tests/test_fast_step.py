@@ -2,18 +2,29 @@
 
 from __future__ import annotations
 
+from collections import Counter
+
 import gymnasium as gym
 import numpy as np
 import pytest
+from mirror_layout import mirror_scenario
 
-from auvbench.scenarios import get, names
+from auvbench.env import AUVEnv
+from auvbench.scenarios import Scenario, get, names
 
 IDS = [get(name).gym_id for name in names()]
 
 
-def _reference_env(env_id: str, **kwargs) -> gym.Env:
+def _make(env_id: str | Scenario, **kwargs) -> gym.Env:
+    """``gym.make(env_id)``, or for an unregistered scenario the env with its time limit."""
+    if isinstance(env_id, Scenario):
+        return gym.wrappers.TimeLimit(AUVEnv(env_id, **kwargs), env_id.fixed.max_episode_steps)
+    return gym.make(env_id, **kwargs)
+
+
+def _reference_env(env_id: str | Scenario, **kwargs) -> gym.Env:
     """An env whose every layout runs the reference step."""
-    env = gym.make(env_id, **kwargs)
+    env = _make(env_id, **kwargs)
     env.unwrapped._fast_constants = lambda: None
     env.unwrapped._fast = None
     return env
@@ -27,13 +38,20 @@ def assert_same_info(a: dict, b: dict, context: str) -> None:
             other = b[key]
             assert isinstance(other, np.ndarray) and value.dtype == other.dtype, f"{context}: {key}"
             assert value.shape == other.shape and value.tobytes() == other.tobytes(), f"{context}: {key}"
+        elif isinstance(value, dict):  # reward_terms: the same values of the same types (an int coefficient stays int)
+            assert [(k, type(v), v) for k, v in value.items()] == [(k, type(v), v) for k, v in b[key].items()], context
         else:
             assert value == b[key], f"{context}: {key}"
 
 
-def _assert_same_episodes(env_id: str, n_steps: int = 400, **kwargs) -> None:
-    fast, reference = gym.make(env_id, **kwargs), _reference_env(env_id, **kwargs)
-    actions = np.random.default_rng(3).uniform(-1.2, 1.2, (n_steps, 1)).astype(np.float32)
+def _assert_same_episodes(
+    env_id: str | Scenario, n_steps: int = 400, actions: np.ndarray | None = None, **kwargs
+) -> Counter:
+    """Step the fused and the reference env side by side; returns how often each branch was reached."""
+    fast, reference = _make(env_id, **kwargs), _reference_env(env_id, **kwargs)
+    if actions is None:
+        actions = np.random.default_rng(3).uniform(-1.2, 1.2, (n_steps, 1)).astype(np.float32)
+    reached: Counter = Counter()
     for env in (fast, reference):
         env.reset(seed=11)
     used_fast = False
@@ -47,10 +65,22 @@ def _assert_same_episodes(env_id: str, n_steps: int = 400, **kwargs) -> None:
         assert_same_info(out_fast[4], out_reference[4], context)
         assert fast.unwrapped.world.events == reference.unwrapped.world.events, context
         assert fast.unwrapped.world.min_distances == reference.unwrapped.world.min_distances, context
+        info, world = out_fast[4], fast.unwrapped.world
+        for flag in ("collision", "out_of_bounds", "is_success"):
+            reached[flag] += bool(info[flag])
+        reached["truncation"] += bool(out_fast[3])
+        reached["unsafe entry"] += world.events.entered_unsafe
+        reached["obstacle term"] += info["reward_terms"]["obstacle"] != 0.0
+        reach = [o.radius + world.layout.sensor_range for o in world.layout.obstacles]
+        reached["obstacle out of reach"] += any(d > r + 1.0 for d, r in zip(info["obstacle_distances"], reach))
+        slots = out_fast[0][4:].reshape(-1, 2)
+        seen = slots[slots[:, 0] < 1.0]
+        reached["slot distance tie"] += bool(len(seen) > 1 and (seen[1:, 0] == seen[:-1, 0]).any())
         if out_fast[2] or out_fast[3]:
             for env in (fast, reference):
                 env.reset()
     assert used_fast
+    return reached
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -64,6 +94,7 @@ def test_fused_step_equals_reference_on_every_id(env_id):
         {"obstacle_slots": 3, "reward": "plain"},
         {"reward_coefficients": {"unsafe_penalty_mode": "per_step", "k_t": 0.7}},
         {"reward_coefficients": {"k_p": 0.8}},
+        {"reward_coefficients": {"unsafe_penalty": -3, "collision_penalty": -50, "k_t": 1}},  # ints stay ints
         {"dynamics": "nomoto", "current": (0.2, -1.0)},
         {"action_delay": 2, "rudder_failure": {"step": 20, "kind": "stuck"}},
         {"rudder_failure": {"step": 10, "kind": "weakened", "factor": 0.3}, "sensor_range": 12.0},
@@ -73,3 +104,18 @@ def test_fused_step_equals_reference_on_every_id(env_id):
 def test_fused_step_equals_reference_with_kwargs(kwargs):
     _assert_same_episodes("auvbench/DynamicObstacle-v0", **kwargs)
     _assert_same_episodes("auvbench/RandomDynamic-v0", **kwargs)
+
+
+def test_the_equivalence_tests_reach_every_branch_of_the_step():
+    """The fused step equals the reference through every branch, and the counts prove each was reached."""
+    straight = np.zeros((300, 1), dtype=np.float32)  # the mirrored layout flown straight: ties, unsafe, success
+    reached = _assert_same_episodes(mirror_scenario(), actions=straight)
+    circling = np.full((200, 1), 0.6, dtype=np.float32)  # a turn held: truncated by a short limit
+    reached += _assert_same_episodes(mirror_scenario(max_episode_steps=40), actions=circling)
+    reached += _assert_same_episodes("auvbench/MultiObstacle-v0")
+    reached += _assert_same_episodes("auvbench/RandomDynamic-v3", sensor_noise=(0.3, 0.05))
+    expected = [
+        "collision", "out_of_bounds", "is_success", "truncation", "unsafe entry", "obstacle term",
+        "obstacle out of reach", "slot distance tie",
+    ]  # fmt: skip
+    assert {name: reached[name] for name in expected if reached[name] == 0} == {}

@@ -143,3 +143,15 @@ def test_progress_terms_of_an_episode_sum_to_the_distance_gained():
 def test_negative_progress_coefficient_is_refused():
     with pytest.raises(ValueError, match=r"k_p must be finite and >= 0, got -1\.0"):
         RewardConfig(k_p=-1.0)
+
+
+def test_coefficient_vector_orders_the_values_by_coefficient_names():
+    from auvbench.reward import COEFFICIENT_NAMES, coefficient_vector
+
+    config = RewardConfig(
+        k_t=0.1, k_o1=0.2, k_o2=0.3, unsafe_penalty=-4.0, collision_penalty=-5.0,
+        out_of_bounds_penalty=-6.0, success_bonus=7.0, k_p=0.8,
+    )  # fmt: skip
+    assert COEFFICIENT_NAMES[-1] == "k_p"
+    assert coefficient_vector(config) == (0.1, 0.2, 0.3, -4.0, -5.0, -6.0, 7.0, 0.8)
+    assert coefficient_vector(RewardConfig(mode="plain", k_o2=0.3))[2] == 0.0  # k_o2 is not applied in plain mode

@@ -2,26 +2,31 @@
 
 from __future__ import annotations
 
+from collections import Counter
+
 import gymnasium as gym
 import numpy as np
 import pytest
+from mirror_layout import mirror_scenario
 
 import auvbench
-from auvbench import vector_env
+from auvbench import vector_env, vector_kernels
+from auvbench.env import AUVEnv
 from auvbench.evaluate.rollout import run_episode
-from auvbench.scenarios import get, names
+from auvbench.scenarios import Arena, Obstacle, Scenario, ScenarioSpec, get, names
 from auvbench.vector_env import AUVVectorEnv, rollout_batch
 
 IDS = [get(name).gym_id for name in names()]
 TOLERANCE = 1e-9
 
 
-@pytest.fixture(params=["compiled", "numpy"])
+@pytest.fixture(params=["compiled", "python"])
 def post_step_path(request, monkeypatch):
-    """Run a test through the compiled loops and through the numpy fallback."""
-    if request.param == "numpy":
-        monkeypatch.setattr(vector_env, "compiled_vector_kernels", lambda: None)
-    elif auvbench.accel.compiled_vector_kernels() is None:
+    """Run a test through the compiled loops and through the same functions as plain Python (no numba)."""
+    if request.param == "python":
+        python_kernels = {name: getattr(vector_kernels, name) for name in ("post_step", "move_obstacles")}
+        monkeypatch.setattr(vector_env, "vector_kernel_functions", lambda: python_kernels)
+    elif not auvbench.accel.numba_available():
         pytest.skip("numba not available")
     return request.param
 
@@ -35,11 +40,27 @@ def _compare_state_info(info: dict, i: int, single_info: dict) -> None:
     assert np.isnan(info["obstacle_distances"][i][count:]).all()
 
 
-def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **kwargs) -> None:
-    """Step the batch and ``n_envs`` single envs (reset(seed=seed + i), reset() after an episode) side by side."""
-    batch = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
-    singles = [gym.make(env_id, **kwargs) for _ in range(n_envs)]
-    actions = np.random.default_rng(seed).uniform(-1.3, 1.3, (n_steps, n_envs, 1)).astype(np.float32)
+def _compare(
+    env_id: str | Scenario,
+    n_envs: int = 3,
+    n_steps: int = 320,
+    seed: int = 7,
+    actions: np.ndarray | None = None,
+    **kwargs,
+) -> Counter:
+    """Step the batch and ``n_envs`` single envs (reset(seed=seed + i), reset() after an episode) side by side;
+    returns how often each branch of the step was reached (collisions, unsafe entries, slot ties, ...)."""
+    if isinstance(env_id, Scenario):  # an unregistered scenario: the env classes themselves
+        batch = AUVVectorEnv(n_envs, env_id, **kwargs)
+        limit = env_id.fixed.max_episode_steps
+        singles = [gym.wrappers.TimeLimit(AUVEnv(env_id, **kwargs), limit) for _ in range(n_envs)]
+    else:
+        batch = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
+        singles = [gym.make(env_id, **kwargs) for _ in range(n_envs)]
+    if actions is None:
+        actions = np.random.default_rng(seed).uniform(-1.3, 1.3, (n_steps, n_envs, 1)).astype(np.float32)
+    n_steps = len(actions)
+    reached: Counter = Counter()
     observations, info = batch.reset(seed=seed)
     for i, env in enumerate(singles):
         single_obs, single_info = env.reset(seed=seed + i)
@@ -62,6 +83,7 @@ def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **
                     assert info[key][i] == single_info[key], (t, i, key)
                 for name, value in single_info["reward_terms"].items():  # every term by name, not only the sum
                     assert info["reward_terms"][name][i] == pytest.approx(value, abs=TOLERANCE), (t, i, name)
+                _count_branches(reached, single_obs, single_info, trunc)
                 if term or trunc:
                     episodes_ended += 1
                     count = len(single_info["min_distance"])
@@ -75,7 +97,27 @@ def _compare(env_id: str, n_envs: int = 3, n_steps: int = 320, seed: int = 7, **
             assert rewards[i] == pytest.approx(expected[0], abs=TOLERANCE), context
             assert (bool(terminated[i]), bool(truncated[i])) == expected[1:], context
     assert episodes_ended >= n_envs  # every sub-env went through at least one autoreset
+    reached["autoreset"] += episodes_ended
+    reached["sensor noise"] += int(((batch._static["range_std"] > 0) | (batch._static["bearing_std"] > 0)).sum())
+    current = batch._static["current"]
+    reached["rows the vectorised RK4 hands to the scalar kernel"] += int(
+        (current[:, 0] ** 2 + current[:, 1] ** 2 > vector_kernels.MAX_CURRENT_SQ).sum()
+    )
     batch.close()
+    return reached
+
+
+def _count_branches(reached: Counter, obs: np.ndarray, info: dict, truncated: bool) -> None:
+    """Count the branches of one single-env step (the batch was just checked equal to it)."""
+    for flag in ("collision", "out_of_bounds", "is_success"):
+        reached[flag] += bool(info[flag])
+    reached["truncation"] += bool(truncated)
+    reached["unsafe entry"] += info["reward_terms"]["unsafe"] != 0.0
+    reached["obstacle term"] += info["reward_terms"]["obstacle"] != 0.0
+    slots = obs[4:].reshape(-1, 2)
+    seen = slots[slots[:, 0] < 1.0]
+    # Two detected obstacles at exactly the same distance: the slots are sorted by bearing.
+    reached["slot distance tie"] += bool(len(seen) > 1 and (seen[1:, 0] == seen[:-1, 0]).any())
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -97,6 +139,9 @@ def test_batch_equals_single_env_on_every_id(env_id, post_step_path):
             {"sensor_noise": (0.3, 0.05), "action_delay": 2, "rudder_failure": {"step": 30, "kind": "stuck"}},
         ),
         ("auvbench/SingleObstacle-v0", {"current": (0.25, 1.2), "sensor_range": 10.0}),
+        ("auvbench/RandomStatic-v3", {"sensor_noise": (0.3, 0.0)}),  # range noise only: one normal per item
+        ("auvbench/RandomDynamic-v3", {"sensor_noise": (0.0, 0.05)}),  # bearing noise only
+        ("auvbench/RandomStatic-v0", {"observation": "sonar", "sonar_rays": 8, "sensor_noise": (0.3, 0.05)}),
     ],
 )
 def test_batch_equals_single_env_with_kwargs(env_id, kwargs, post_step_path):
@@ -185,3 +230,36 @@ def test_barrier_layouts_drawn_into_the_tables_equal_the_spec_path(name):
             if isinstance(x, np.ndarray):
                 np.testing.assert_array_equal(x, y)
     np.testing.assert_array_equal(direct.layout_seed, through_specs.layout_seed)
+
+
+def test_the_equivalence_tests_reach_every_branch_of_the_step(post_step_path):
+    """The batch equals the single env through every branch of the step, and the counts prove each was reached:
+    collisions, leaving the arena, successes, truncations, unsafe entries, the obstacle term, slot-distance ties,
+    sensor noise, autoresets and rows the vectorised RK4 hands back to the scalar kernel."""
+    n_steps = 400
+    straight = np.zeros((n_steps, 3, 1), dtype=np.float32)  # sub-env 0 flies straight: ties, unsafe entry, success
+    straight[:, 1:] = np.random.default_rng(3).uniform(-1.3, 1.3, (n_steps, 2, 1))
+    reached = _compare(mirror_scenario(), actions=straight)
+    reached += _compare(mirror_scenario(max_episode_steps=40), actions=np.full((200, 3, 1), 0.6, np.float32))
+    reached += _compare("auvbench/MultiObstacle-v0", current=(0.8, 1.2), sensor_noise=(0.3, 0.05))
+    reached += _compare("auvbench/RandomDynamic-v3")
+    expected = [
+        "collision", "out_of_bounds", "is_success", "truncation", "unsafe entry", "obstacle term",
+        "slot distance tie", "sensor noise", "autoreset", "rows the vectorised RK4 hands to the scalar kernel",
+    ]  # fmt: skip
+    assert {name: reached[name] for name in expected if reached[name] == 0} == {}
+
+
+def test_an_obstacle_at_the_edge_of_its_reach_is_seen_as_the_single_env_sees_it(post_step_path):
+    """Centre distance 6.0 m (its reach), body-frame distance 6.000000000000001 m: the single env measures the body
+    frame (Eq. 1-2), so the slot is empty; the batch must measure it the same way."""
+    px, py, psi = -4.74183031551439, 3.6762814444583403, 0.5388071011869591
+    spec = ScenarioSpec(
+        name="Edge", obstacles=(Obstacle((px, py), 1.5),), start=(0.0, 0.0, psi), target=(40.0, 0.0),
+        arena=Arena(-10.0, 50.0, -15.0, 15.0), sensor_range=4.5,
+    )  # fmt: skip
+    scenario = Scenario(name="Edge", version=0, description="test layout", fixed=spec)
+    single, _ = AUVEnv(scenario).reset(seed=0)
+    batch, _ = AUVVectorEnv(1, scenario).reset(seed=0)
+    assert single[4:].tolist() == [1.0, 1.0]  # undetected
+    assert batch[0].tobytes() == single.tobytes()
