@@ -65,15 +65,21 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
     batch_steps = max(5, int(40 * scale))
     rows = [
         Target(
-            "1. single env step through gym.make",
-            wl.SINGLE_ENV,
+            label,
+            env_id,
             wl.PEER_ENV,
-            lambda: wl.single_env(wl.SINGLE_ENV, single_steps),
+            lambda env_id=env_id: wl.single_env(env_id, single_steps),
             lambda: wl.single_env(wl.PEER_ENV, single_steps),
             "ours <= 1.0x peer time",
             per_step=True,
             ratio_goal=1.0,
-        ),
+        )
+        for label, env_id in (
+            ("1. single env step through gym.make", wl.SINGLE_ENV),
+            ("1. single env step through gym.make, main-track layouts (resets included)", wl.MAIN_SINGLE_ENV),
+        )
+    ]
+    rows += [
         Target(
             "2. batched env, 1024 envs (vector_entry_point)",
             f"{wl.SINGLE_ENV} x1024 native",

@@ -22,7 +22,7 @@ def _run(benchmark, make, full: int, smoke: int, rounds: int = 5) -> None:
 
 
 @pytest.mark.benchmark(group="1-single-env-step")
-@pytest.mark.parametrize("env_id", [wl.SINGLE_ENV, wl.PEER_ENV])
+@pytest.mark.parametrize("env_id", [wl.SINGLE_ENV, wl.MAIN_SINGLE_ENV, wl.PEER_ENV])
 def test_single_env_steps(benchmark, env_id):
     _run(benchmark, lambda n: wl.single_env(env_id, n), full=4_000, smoke=50)
 

@@ -23,6 +23,7 @@ SINGLE_ENV = "auvbench/MultiObstacle-v0"
 TRAINING_ENV = "auvbench/SingleObstacle-v0"
 EVALUATION_ENV = "auvbench/RandomDynamic-v0"
 MAIN_ENVS = tuple(f"auvbench/{name}" for name in MAIN_TRACK)  # the barrier layouts of the main track (v3)
+MAIN_SINGLE_ENV = MAIN_ENVS[0]  # the newest RandomStatic
 TEST_SEEDS = range(10_000, 11_000)
 AGENT_ENV = "auvbench/RandomStatic-v1"
 AGENT_ZIP = "leaderboard/reference/pilot/runs/RandomStatic-v1/et-sac-ere/seed0/agent.zip"
