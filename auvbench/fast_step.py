@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from itertools import compress
+from operator import gt, le
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -38,7 +40,8 @@ _PI = math.pi
 class LayoutConstants(NamedTuple):
     """What a step of one layout reads that does not change during an episode."""
 
-    obstacles: list[tuple[float, float, float, float]]  # radius, collision, unsafe and detection radius, m
+    obstacles: tuple[list[float], ...]  # per obstacle: radius, collision, unsafe and detection radius (reach), and
+    # the reach plus perception.REACH_MARGIN, m
     target: tuple[float, float]  # m
     target_radius: float  # m
     bounds: tuple[float, float, float, float]  # arena x_min, x_max, y_min, y_max, m
@@ -59,11 +62,15 @@ def layout_constants(layout: ScenarioSpec, model: VehicleModel) -> LayoutConstan
     perturbations = layout.perturbations
     arena = layout.arena
     sensor_range = layout.sensor_range
+    reaches = [o.radius + sensor_range for o in layout.obstacles]
     return LayoutConstants(
-        obstacles=[
-            (o.radius, layout.collision_radius(o), layout.unsafe_radius(o), o.radius + sensor_range)
-            for o in layout.obstacles
-        ],
+        obstacles=(
+            [o.radius for o in layout.obstacles],
+            [layout.collision_radius(o) for o in layout.obstacles],
+            [layout.unsafe_radius(o) for o in layout.obstacles],
+            reaches,
+            [reach + pc.REACH_MARGIN for reach in reaches],
+        ),
         target=layout.target,
         target_radius=layout.target_radius,
         bounds=(arena.x_min, arena.x_max, arena.y_min, arena.y_max),
@@ -134,7 +141,8 @@ def fused_step(
     ``rng`` draws the sensor noise (per obstacle: range, then bearing), as ``observations.measured_obstacles``,
     all in one call."""
     (
-        obstacles, (tx, ty), target_radius, (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
+        (radii, collision_radii, unsafe_radii, reaches, reach_margins), (tx, ty), target_radius,
+        (x_min, x_max, y_min, y_max), (x_span, y_span), target_scale,
         sensor_range, dt, motions, all_static, plain_rudder, range_std, bearing_std, kernel,
     ) = constants  # fmt: skip
     # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
@@ -148,42 +156,36 @@ def fused_step(
     hypot, atan2 = math.hypot, math.atan2
     cos_psi, sin_psi = math.cos(psi), math.sin(psi)
     positions = world.obstacle_positions
-    distances: list[float] = []
-    unsafe: list[bool] = []
-    detected: list[bool] = []
+    # World._events and World.update_events, obstacle by obstacle in C-level passes (a Python loop body per
+    # obstacle costs about 0.6 µs; the main-track layouts have about 20 obstacles): the same floats, in order.
+    distances = [hypot(px - x, py - y) for px, py in positions]
+    minima = list(map(min, world.min_distances, distances))  # min(minimum, d): d only when d < minimum
+    unsafe = list(map(le, distances, unsafe_radii))
+    detected = list(map(le, distances, reaches))  # Eq. 5 on the true distance (reward, info)
+    collision = any(map(le, distances, collision_radii))
+    entered = any(map(gt, unsafe, world.events.unsafe))  # in the unsafe circle now and not at the last step
     slot_values: list[tuple[float, float]] = []
-    collision = entered = False
     nearest = None
-    minima: list[float] = []
     # The sensor noise of every obstacle in one draw: the same normals, in the same order, as one
     # standard_normal() per noisy quantity (range, then bearing, obstacle by obstacle).
     noisy = bool(range_std) + bool(bearing_std)
-    normals = iter(rng.standard_normal(noisy * len(positions)).tolist()) if noisy else None
-    for (px, py), (radius, collision_radius, unsafe_radius, reach), was_unsafe, minimum in zip(
-        positions, obstacles, world.events.unsafe, world.min_distances
-    ):
+    if noisy:
+        normals = iter(rng.standard_normal(noisy * len(positions)).tolist())
+        candidates = range(len(positions))
+    else:  # without noise, an obstacle beyond its reach (and the rounding margin) fills no slot: skipped
+        candidates = compress(range(len(positions)), map(le, distances, reach_margins))
+    for j in candidates:
+        px, py = positions[j]
+        radius, reach = radii[j], reaches[j]
         dx = px - x
         dy = py - y
-        d = hypot(dx, dy)  # World._events
-        is_unsafe = d <= unsafe_radius
-        distances.append(d)
-        minima.append(d if d < minimum else minimum)  # min(minimum, d), as World.update_events
-        unsafe.append(is_unsafe)
-        if d <= collision_radius:
-            collision = True
-        if is_unsafe and not was_unsafe:
-            entered = True
-        is_detected = d <= reach  # Eq. 5 on the true distance (reward, info)
-        detected.append(is_detected)
-        if not (is_detected or range_std or bearing_std or d <= reach + pc.REACH_MARGIN):
-            continue  # out of reach, and its measured distance (d up to rounding) too: no slot, no bearing
         x_r = cos_psi * dx + sin_psi * dy  # Eq. 1
         y_r = -sin_psi * dx + cos_psi * dy
         alpha = atan2(y_r, x_r)  # Eq. 3
-        if is_detected:
-            surface = d - radius
+        if detected[j]:
+            surface = distances[j] - radius
             if nearest is None or surface < nearest[0]:
-                nearest = (surface, alpha, is_unsafe)
+                nearest = (surface, alpha, unsafe[j])
         rho = hypot(x_r, y_r)  # Eq. 2, the measured distance (observation)
         if range_std:
             rho = max(0.0, rho + range_std * next(normals))
