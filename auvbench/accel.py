@@ -298,7 +298,7 @@ def batch_stepper(model: VehicleModel) -> BatchStepper:
     With numba, ``remus100`` runs :func:`auvbench.vector_kernels.remus100_substep` (vectorised over the batch,
     equal to the scalar kernel to about 1e-14; rows outside its polynomials' ranges are stepped again with the
     compiled scalar kernel) and ``nomoto`` the compiled scalar kernel in a loop (the same floats). Without
-    numba: the model's numpy ``step_batch`` (equal to the scalar kernel to about 1e-15 per step).
+    numba: the model's ``step_batch``, the scalar kernel row by row in plain Python (the same floats).
     """
     compiled = _compiled(model.name)
     params = model.params

@@ -18,8 +18,8 @@ the same trajectories to 1e-9 for the same seeds and actions (``tests/test_vecto
   :mod:`auvbench.vector_kernels`, compiled by numba (a dependency) or, without it, as the same plain-Python
   functions; the sonar observation takes its header from them and casts its rays in numpy. The dynamics run
   compiled over the batch (``remus100`` vectorised, to about 1e-14 of the scalar kernel; ``nomoto`` the scalar
-  kernel, the same floats; see :func:`auvbench.accel.batch_stepper`), or without numba the model's numpy
-  ``step_batch``.
+  kernel, the same floats; see :func:`auvbench.accel.batch_stepper`), or without numba the scalar kernel row
+  by row in plain Python (``VehicleModel.step_batch``).
 * ``info`` holds arrays: ``is_success``, ``collision``, ``out_of_bounds``, ``unsafe``, ``layout_seed``,
   ``position`` ``(num_envs, 2)``, ``heading``, ``obstacle_distances`` ``(num_envs, max_obstacles)`` (NaN in padded
   slots) and the ``reward_terms`` by name, every step; ``min_distance`` and ``min_clearance`` (NaN in padded

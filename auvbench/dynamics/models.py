@@ -23,7 +23,6 @@ class VehicleModel:
     name: str
     params: ModelParams
     _kernel: Callable[..., tuple[float, ...]]
-    _batch: Callable[..., np.ndarray]
     _coefficients: tuple
 
     @property
@@ -85,8 +84,29 @@ class VehicleModel:
         dt: float = 0.5,
         substeps: int = 5,
     ) -> np.ndarray:
-        """:meth:`step` for states (N, 7), commands (N,) and current (N, 2) or (2,); returns (N, 7)."""
-        return self._batch(states, commands, current_xy, dt, substeps, self.params)
+        """:meth:`step` row by row, with the same kernel and the same floats: states (N, 7) in
+        :class:`VehicleState` field order, commands (N,) rad, current (N, 2) or (2,) m/s; returns a new (N, 7)
+        float64 array (the input is not modified).
+
+        A loop over the scalar kernel, so there is one definition of the dynamics: as fast per vehicle as
+        :meth:`step` (compiled by numba for a model from ``auvbench.accel.accelerate``); the batched env steps
+        its vehicles with ``auvbench.accel.batch_stepper`` instead.
+        """
+        states = np.asarray(states, dtype=np.float64)
+        if states.ndim != 2 or states.shape[1] != 7:
+            raise ValueError(f"states must have shape (N, 7), got {states.shape}")
+        commands = np.broadcast_to(np.asarray(commands, dtype=np.float64), states.shape[:1])
+        if np.isnan(commands).any():
+            raise ValueError("rudder commands contain NaN")
+        current = np.broadcast_to(np.asarray(current_xy, dtype=np.float64), (states.shape[0], 2))
+        p = self.params
+        kernel, coefficients = self._kernel, self._coefficients
+        out = np.empty_like(states)
+        for i, (state, command, (current_x, current_y)) in enumerate(
+            zip(states.tolist(), commands.tolist(), current.tolist())
+        ):
+            out[i] = kernel(*state, command, current_x, current_y, dt, substeps, p.delta_max, p.t_delta, coefficients)
+        return out
 
 
 _MODULES = {remus100.NAME: (remus100, Remus100Params), nomoto.NAME: (nomoto, NomotoParams)}
@@ -103,4 +123,4 @@ def get_model(name: str, params: ModelParams | None = None) -> VehicleModel:
         params = module.DEFAULT_PARAMS
     elif not isinstance(params, params_type):
         raise ValueError(f"dynamics model {name!r} takes {params_type.__name__}, got {type(params).__name__}")
-    return VehicleModel(name, params, module.step_kernel, module.step_batch, params.coefficients())
+    return VehicleModel(name, params, module.step_kernel, params.coefficients())

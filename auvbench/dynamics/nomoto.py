@@ -15,9 +15,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-import numpy as np
-
-from auvbench.dynamics.state import VehicleState, wrap_angle, wrap_angle_array
+from auvbench.dynamics.state import VehicleState, wrap_angle
 
 NAME = "nomoto"
 
@@ -144,55 +142,3 @@ def step(
             c,
         )
     )
-
-
-def step_batch(
-    states: np.ndarray,
-    commands: np.ndarray,
-    current_xy: np.ndarray | tuple[float, float] = (0.0, 0.0),
-    dt: float = 0.5,
-    substeps: int = 5,
-    params: NomotoParams = DEFAULT_PARAMS,
-) -> np.ndarray:
-    """:func:`step` for N vehicles at once; shapes as :func:`auvbench.dynamics.remus100.step_batch`."""
-    states = np.asarray(states, dtype=np.float64)
-    if states.ndim != 2 or states.shape[1] != 7:
-        raise ValueError(f"states must have shape (N, 7), got {states.shape}")
-    commands = np.broadcast_to(np.asarray(commands, dtype=np.float64), states.shape[:1])
-    if np.isnan(commands).any():
-        raise ValueError("rudder commands contain NaN")
-    current = np.broadcast_to(np.asarray(current_xy, dtype=np.float64), (states.shape[0], 2))
-    gain, inv_t, speed = DEFAULT_COEFFICIENTS if params is DEFAULT_PARAMS else params.coefficients()
-    current_x = current[:, 0]
-    current_y = current[:, 1]
-    x, y, psi, r, delta = (states[:, i].copy() for i in (0, 1, 2, 5, 6))
-    d_c = np.clip(commands, -params.delta_max, params.delta_max)
-    h = dt / substeps
-    half_h = 0.5 * h
-    sixth_h = h / 6.0
-    lag_half = math.exp(-half_h / params.t_delta)
-    lag_full = lag_half * lag_half
-    for _ in range(substeps):
-        d_mid = d_c + (delta - d_c) * lag_half
-        d_end = d_c + (delta - d_c) * lag_full
-        k1p = r
-        k1r = (gain * delta - r) * inv_t
-        psi2 = psi + half_h * k1p
-        k2p = r + half_h * k1r
-        k2r = (gain * d_mid - k2p) * inv_t
-        psi3 = psi + half_h * k2p
-        k3p = r + half_h * k2r
-        k3r = (gain * d_mid - k3p) * inv_t
-        psi4 = psi + h * k3p
-        k4p = r + h * k3r
-        k4r = (gain * d_end - k4p) * inv_t
-        x = x + sixth_h * speed * (np.cos(psi) + 2.0 * (np.cos(psi2) + np.cos(psi3)) + np.cos(psi4)) + h * current_x
-        y = y + sixth_h * speed * (np.sin(psi) + 2.0 * (np.sin(psi2) + np.sin(psi3)) + np.sin(psi4)) + h * current_y
-        psi = psi + sixth_h * (k1p + 2.0 * (k2p + k3p) + k4p)
-        r = r + sixth_h * (k1r + 2.0 * (k2r + k3r) + k4r)
-        delta = d_end
-    cos_psi = np.cos(psi)
-    sin_psi = np.sin(psi)
-    u = speed + current_x * cos_psi + current_y * sin_psi
-    v = -current_x * sin_psi + current_y * cos_psi
-    return np.stack([x, y, wrap_angle_array(psi), u, v, r, delta], axis=1)

@@ -13,8 +13,9 @@ on r its nu_c part cancels M_RB nu_c' exactly (Fossen 2021, on modelling a const
 current), so writing every hydrodynamic and inertial term in nu_r is the full model.
 
 The hot path (:func:`derivatives`, :func:`step_kernel`) is plain scalar float maths over floats
-and tuples so numba's ``@njit`` can compile it unchanged; :func:`step_batch` is the numpy twin
-over a batch and gives the same numbers.
+and tuples so numba's ``@njit`` can compile it unchanged; a batch is stepped row by row with it
+(``VehicleModel.step_batch``, ``auvbench.accel``), so it is the one definition of the model's RK4 step besides the
+batched env's vectorised kernel (``auvbench.vector_kernels.remus100_substep``).
 """
 
 from __future__ import annotations
@@ -23,9 +24,7 @@ import math
 from dataclasses import dataclass, fields
 from typing import NamedTuple
 
-import numpy as np
-
-from auvbench.dynamics.state import VehicleState, wrap_angle, wrap_angle_array
+from auvbench.dynamics.state import VehicleState, wrap_angle
 
 NAME = "remus100"
 
@@ -347,118 +346,3 @@ def step(
             c,
         )
     )
-
-
-def crossflow_integrals_batch(
-    v_r: np.ndarray, r: np.ndarray, half_length: float, half_length_cubed: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`crossflow_integrals` over arrays, with the same arithmetic."""
-    h = half_length
-    one_sign = np.abs(v_r) >= np.abs(r) * h
-    sign_v = np.where(v_r < 0.0, -1.0, 1.0)
-    i_y_poly = sign_v * (2.0 * h * v_r * v_r + (2.0 / 3.0) * half_length_cubed * r * r)
-    i_n_poly = sign_v * ((4.0 / 3.0) * half_length_cubed * v_r * r)
-    # The unused branch must not divide by zero where r = 0.
-    r_safe = np.where(one_sign, 1.0, r)
-    a = v_r + r * h
-    b = v_r - r * h
-    f_diff = (a * a * np.abs(a) - b * b * np.abs(b)) / 3.0
-    g_diff = (a * a * a * np.abs(a) - b * b * b * np.abs(b)) / 4.0
-    i_y = np.where(one_sign, i_y_poly, f_diff / r_safe)
-    i_n = np.where(one_sign, i_n_poly, (g_diff - v_r * f_diff) / (r_safe * r_safe))
-    return i_y, i_n
-
-
-def derivatives_batch(
-    psi: np.ndarray,
-    u: np.ndarray,
-    v: np.ndarray,
-    r: np.ndarray,
-    delta: np.ndarray,
-    current_x: np.ndarray,
-    current_y: np.ndarray,
-    c: Remus100Coefficients,
-) -> tuple[np.ndarray, ...]:
-    """:func:`derivatives` over arrays, with the same arithmetic."""
-    cos_psi = np.cos(psi)
-    sin_psi = np.sin(psi)
-    u_c = current_x * cos_psi + current_y * sin_psi
-    v_c = -current_x * sin_psi + current_y * cos_psi
-    u_r = u - u_c
-    v_r = v - v_c
-    speed_sq = u_r * u_r + v_r * v_r
-    fade = np.exp(-c.damping_decay * np.sqrt(speed_sq))
-
-    i_y, i_n = crossflow_integrals_batch(v_r, r, c.half_length, c.half_length_cubed)
-
-    rudder_y = -c.rudder_lift * speed_sq * delta
-    surge = (
-        c.thrust
-        - c.hull_drag * np.copysign(speed_sq, u_r)
-        - c.rudder_lift * speed_sq * delta * delta
-        - c.d11 * fade * u_r
-        + c.m22 * v_r * r
-    )
-    sway = rudder_y - c.crossflow * i_y - c.d22 * fade * v_r - c.m11 * u_r * r
-    yaw = c.rudder_x * rudder_y - c.crossflow * i_n - c.d66 * (1.0 + c.fade_yaw * (fade - 1.0)) * r
-    return (
-        u * cos_psi - v * sin_psi,
-        u * sin_psi + v * cos_psi,
-        r,
-        surge * c.inv_m11 + r * v_c,
-        sway * c.inv_m22 - r * u_c,
-        yaw * c.inv_m66,
-    )
-
-
-def step_batch(
-    states: np.ndarray,
-    commands: np.ndarray,
-    current_xy: np.ndarray | tuple[float, float] = (0.0, 0.0),
-    dt: float = 0.5,
-    substeps: int = 5,
-    params: Remus100Params = DEFAULT_PARAMS,
-) -> np.ndarray:
-    """:func:`step` for N vehicles at once.
-
-    ``states`` is (N, 7) in :class:`VehicleState` field order, ``commands`` (N,) rad, ``current_xy``
-    (N, 2) or (2,) m/s. Returns a new (N, 7) float64 array; the input is not modified.
-    """
-    states = np.asarray(states, dtype=np.float64)
-    if states.ndim != 2 or states.shape[1] != 7:
-        raise ValueError(f"states must have shape (N, 7), got {states.shape}")
-    commands = np.broadcast_to(np.asarray(commands, dtype=np.float64), states.shape[:1])
-    if np.isnan(commands).any():
-        raise ValueError("rudder commands contain NaN")
-    current = np.broadcast_to(np.asarray(current_xy, dtype=np.float64), (states.shape[0], 2))
-    c = DEFAULT_COEFFICIENTS if params is DEFAULT_PARAMS else params.coefficients()
-    current_x = current[:, 0]
-    current_y = current[:, 1]
-    x, y, psi, u, v, r, delta = (states[:, i].copy() for i in range(7))
-    d_c = np.clip(commands, -params.delta_max, params.delta_max)
-    h = dt / substeps
-    half_h = 0.5 * h
-    sixth_h = h / 6.0
-    lag_half = math.exp(-half_h / params.t_delta)
-    lag_full = lag_half * lag_half
-    for _ in range(substeps):
-        d_mid = d_c + (delta - d_c) * lag_half
-        d_end = d_c + (delta - d_c) * lag_full
-        k1x, k1y, k1p, k1u, k1v, k1r = derivatives_batch(psi, u, v, r, delta, current_x, current_y, c)
-        k2x, k2y, k2p, k2u, k2v, k2r = derivatives_batch(
-            psi + half_h * k1p, u + half_h * k1u, v + half_h * k1v, r + half_h * k1r, d_mid, current_x, current_y, c
-        )
-        k3x, k3y, k3p, k3u, k3v, k3r = derivatives_batch(
-            psi + half_h * k2p, u + half_h * k2u, v + half_h * k2v, r + half_h * k2r, d_mid, current_x, current_y, c
-        )
-        k4x, k4y, k4p, k4u, k4v, k4r = derivatives_batch(
-            psi + h * k3p, u + h * k3u, v + h * k3v, r + h * k3r, d_end, current_x, current_y, c
-        )
-        x = x + sixth_h * (k1x + 2.0 * (k2x + k3x) + k4x)
-        y = y + sixth_h * (k1y + 2.0 * (k2y + k3y) + k4y)
-        psi = psi + sixth_h * (k1p + 2.0 * (k2p + k3p) + k4p)
-        u = u + sixth_h * (k1u + 2.0 * (k2u + k3u) + k4u)
-        v = v + sixth_h * (k1v + 2.0 * (k2v + k3v) + k4v)
-        r = r + sixth_h * (k1r + 2.0 * (k2r + k3r) + k4r)
-        delta = d_end
-    return np.stack([x, y, wrap_angle_array(psi), u, v, r, delta], axis=1)

@@ -116,7 +116,7 @@ def test_batch_equals_scalar(model):
                 for s, c, cur in zip(scalar, commands, currents, strict=True)
             ]
         )
-        np.testing.assert_allclose(batch, scalar, rtol=0, atol=1e-9)
+        np.testing.assert_array_equal(batch, scalar)  # the same kernel row by row: the same floats
 
 
 @pytest.mark.parametrize("model", MODELS, ids=IDS)

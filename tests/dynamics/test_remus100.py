@@ -159,7 +159,7 @@ def test_steady_turn_variants(name, monkeypatch):
         c = c._replace(m11=params.mass, m22=params.mass)
     if strips:
         monkeypatch.setattr(remus100, "crossflow_integrals", _strip_sum_crossflow)
-    model = VehicleModel("remus100", params, remus100.step_kernel, remus100.step_batch, c)
+    model = VehicleModel("remus100", params, remus100.step_kernel, c)
     turns = {deg: steady_turn(model, deg) for deg in (15.0, 20.0)}
     measured = (turns[15.0][2], turns[20.0][2], turns[15.0][1], turns[20.0][1])
     assert measured == pytest.approx(expected, rel=2e-5)
