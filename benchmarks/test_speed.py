@@ -124,3 +124,14 @@ def test_evaluation_of_an_agent_file(benchmark, agent_format, tmp_path_factory):
     run()  # warm-up: numba compiles the batched env, the layouts are drawn once
     steps = benchmark.pedantic(run, rounds=1 if benchmark.disabled else 3, iterations=1)
     benchmark.extra_info["env_steps_per_call"] = steps
+
+
+@pytest.mark.benchmark(group="7-dynamics-batch")
+@pytest.mark.parametrize("kind", wl.DYNAMICS_KINDS)
+def test_dynamics_of_a_batch(benchmark, kind):
+    """The batched env's two RK4 definitions for REMUS 100 over 1024 vehicles (no peer: a design choice)."""
+    from auvbench import accel
+
+    if not accel.numba_available():
+        pytest.skip("numba not available")
+    _run(benchmark, lambda n: wl.dynamics_batch(kind, n), full=100, smoke=1)

@@ -173,3 +173,42 @@ def layout_draws(env_id: str, seeds: range) -> list[float]:
         scenario.layout(seed)
         times.append(time.perf_counter() - start)
     return times
+
+
+DYNAMICS_KINDS = ("vectorised substep", "compiled scalar kernel in a loop")
+
+
+def dynamics_batch(kind: str, steps: int, n: int = 1024) -> Workload:
+    """``steps`` 0.5 s control steps of ``n`` REMUS 100 vehicles, by the batched env's vectorised substep
+    (``accel.batch_stepper``) or by the compiled scalar kernel in a row loop (``accel._compiled``'s loop); the
+    two definitions of the RK4 step in the batched env (docs/architecture.md, "Dynamics"). Needs numba."""
+    from auvbench import accel
+    from auvbench.dynamics import get_model
+
+    model = get_model("remus100")
+    compiled = accel._compiled(model.name)
+    if compiled is None:
+        raise RuntimeError("numba is not available: the compiled dynamics cannot be timed")
+    rng = np.random.default_rng(0)
+    states = np.tile(np.array(model.initial_state()), (n, 1))
+    states[:, 2] = rng.uniform(-3.0, 3.0, n)
+    commands = rng.uniform(-0.3, 0.3, n)
+    currents = np.zeros((n, 2))
+    if kind == DYNAMICS_KINDS[0]:
+        stepper = accel.batch_stepper(model)
+    elif kind == DYNAMICS_KINDS[1]:
+        step_all, p, coefficients = compiled[1], model.params, tuple(model._coefficients)
+
+        def stepper(states, commands, currents, dt, substeps):
+            out = np.empty_like(states)
+            step_all(states, commands, currents, dt, substeps, p.delta_max, p.t_delta, coefficients, out)
+            return out
+    else:
+        raise ValueError(f"kind must be one of {DYNAMICS_KINDS}, got {kind!r}")
+
+    def run() -> int:
+        for _ in range(steps):
+            stepper(states, commands, currents, 0.5, 5)
+        return steps * n
+
+    return run
