@@ -197,7 +197,7 @@ def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None
 def vector_kernel_functions() -> dict[str, Callable[..., None]]:
     """The loops of :mod:`auvbench.vector_kernels` (``post_step``, ``move_obstacles``) compiled by numba, or the
     same functions run as plain Python without numba (one definition either way; plain Python is far slower)."""
-    from auvbench import perception, reward, vector_kernels
+    from auvbench import exact_hypot, perception, reward, vector_kernels
 
     if not numba_available():
         return {name: getattr(vector_kernels, name) for name in ("post_step", "move_obstacles")}
@@ -207,13 +207,55 @@ def vector_kernel_functions() -> dict[str, Callable[..., None]]:
     # numba validates a cached function by its own source file only; the loops call equations and read constants
     # of other modules, so every clone is named by a digest of those modules' sources: an edit to any of them
     # compiles afresh.
-    sources = "".join(inspect.getsource(module) for module in (vector_kernels, perception, reward))
+    sources = "".join(inspect.getsource(module) for module in (vector_kernels, perception, reward, exact_hypot))
     digest = hashlib.sha1(sources.encode()).hexdigest()[:12]
-    module_globals = dict(vars(vector_kernels))
+    module_globals = dict(vars(vector_kernels), hypot=_compiled_hypot(digest))
     for name in names:
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}")
         module_globals[name] = numba.njit(cache=True)(clone)
     return {name: module_globals[name] for name in ("post_step", "move_obstacles")}
+
+
+def _compiled_hypot(digest: str) -> Callable[[float, float], float]:
+    """:func:`auvbench.exact_hypot.cpython_hypot` compiled by numba (its helpers inlined): CPython's floats."""
+    import numba
+
+    from auvbench import exact_hypot
+
+    module_globals = dict(vars(exact_hypot))
+    for name in ("split", "exact_product"):
+        function = getattr(exact_hypot, name)
+        module_globals[name] = numba.njit(inline="always")(_clone(function, module_globals, name))
+    compiled = numba.njit(cache=True)(_clone(exact_hypot.cpython_hypot, module_globals, f"cpython_hypot_{digest}"))
+    module_globals["cpython_hypot"] = compiled  # its subnormal branch calls itself
+    return compiled
+
+
+_ENTRIES: dict[tuple, Callable[..., Any]] = {}
+
+
+def direct_entry(function: Callable[..., Any], arguments: tuple) -> Callable[..., Any]:
+    """``function`` compiled for the types of ``arguments`` and called without numba's per-call type dispatch
+    (its compiled entry point: about 1 µs less a call for the 30 arguments of ``post_step``), or ``function``
+    itself if it is not compiled. Only for arguments of exactly these types (dtype, dimensions, C order): the
+    caller keeps the arrays it passes and writes into them. Cached by those types (numba's typeof costs about
+    25 µs for 30 arguments)."""
+    if not hasattr(function, "overloads"):
+        return function
+    key = (id(function), *((a.dtype.str, a.ndim, a.flags.c_contiguous) if isinstance(a, np.ndarray) else type(a)
+                            for a in arguments))  # fmt: skip
+    entry = _ENTRIES.get(key)
+    if entry is None:
+        import numba
+
+        signature = tuple(numba.typeof(argument) for argument in arguments)
+        function.compile(signature)
+        try:
+            entry = function.overloads[signature].entry_point
+        except (AttributeError, KeyError):  # another numba's internals: the dispatcher, which checks types itself
+            entry = function
+        _ENTRIES[key] = entry
+    return entry
 
 
 @cache

@@ -13,7 +13,7 @@ from auvbench.accel import accelerate
 from auvbench.array_info import array_info, check_info_format
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.env_limits import check_env_kwargs
-from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reward_constants
+from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reset_state
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
@@ -130,7 +130,6 @@ class AUVEnv(gym.Env):
         self.reward_config = RewardConfig.from_any(
             {**dict(self.scenario.reward_defaults), **(reward_coefficients or {}), "mode": reward}
         )
-        self._reward_constants = reward_constants(self.reward_config)
         self._overrides = _layout_overrides(sensor_range, current, sensor_noise, action_delay, rudder_failure)
         self.layout = self.layout_for_seed(0)
         max_obstacles = self.max_obstacles = (
@@ -173,8 +172,12 @@ class AUVEnv(gym.Env):
             else:
                 self.layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
             self.layout = self.layout_for_seed(self.layout_seed)
+        fixed_layout = self.layout is self.world.layout
         self.world = World(self.layout, self.model)
-        self._fast = self._fast_constants()
+        if fixed_layout and self._fast is not None:
+            reset_state(self._fast, self.world)  # the same layout again: only the step's state starts afresh
+        else:
+            self._fast = self._fast_constants()
         self.trail = [(self.world.vehicle.x, self.world.vehicle.y)]
         info = self._info(dict.fromkeys(TERM_NAMES, 0.0))  # the keys of every step's terms, none earned yet
         if self.render_mode == "human":
@@ -187,15 +190,8 @@ class AUVEnv(gym.Env):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
         command = rudder_fraction(action) * self._delta_max
         if self._fast is not None:
-            obs, reward, terminated, info = fused_step(
-                self.world,
-                command,
-                self._fast,
-                self._reward_constants,
-                self.observation_type.slots,
-                self.layout_seed,
-                self.np_random,
-            )
+            fast = self._fast
+            obs, reward, terminated, info = fused_step(self.world, command, fast, self.layout_seed, self.np_random)
             if self._blind:
                 blind_out(obs)
         else:
@@ -225,7 +221,11 @@ class AUVEnv(gym.Env):
         """The fused step's constants for the current layout, or None where the reference step runs."""
         if not isinstance(self.observation_type, EventTriggeredObservation):
             return None
-        return layout_constants(self.layout, self.model)
+        previous = getattr(self, "_fast", None)
+        return layout_constants(
+            self.layout, self.model, self.reward_config, self.observation_type.slots, self.world,
+            previous.post_step if previous is not None else None,
+        )  # fmt: skip
 
     def _info(self, terms: dict[str, float]) -> dict[str, Any]:
         return step_info(self.world, terms, self.layout_seed)

@@ -23,6 +23,9 @@ if TYPE_CHECKING:
     from auvbench.world import World
 
 REWARD_MODES = ("et", "plain")
+_COEFFICIENT_FIELDS = (
+    "k_t", "k_o1", "k_o2", "unsafe_penalty", "collision_penalty", "out_of_bounds_penalty", "success_bonus", "k_p",
+)  # fmt: skip
 UNSAFE_PENALTY_MODES = ("once", "per_step")
 
 
@@ -54,6 +57,11 @@ class RewardConfig:
             raise ValueError(
                 f"unsafe_penalty_mode must be one of {UNSAFE_PENALTY_MODES}, got {self.unsafe_penalty_mode!r}"
             )
+        for name in _COEFFICIENT_FIELDS:  # floats, as the compiled steps compute them (an int -3 becomes -3.0)
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ValueError(f"reward coefficient {name} must be a number, got {value!r}")
+            object.__setattr__(self, name, float(value))
         for name in ("k_t", "k_o1", "k_o2", "k_p"):
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
@@ -156,8 +164,7 @@ single-env step and the batched env's kernel take them as one vector, so this is
 
 
 def coefficient_vector(config: RewardConfig) -> tuple[float, ...]:
-    """``config``'s values named by :data:`COEFFICIENT_NAMES`, in that order (as given: an int coefficient stays an
-    int, so the fused step's terms keep the reference's types)."""
+    """``config``'s values named by :data:`COEFFICIENT_NAMES`, in that order."""
     return tuple(getattr(config, name) for name in COEFFICIENT_NAMES)
 
 

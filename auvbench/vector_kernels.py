@@ -1,14 +1,14 @@
-"""The batched env's events, reward and observation as one loop over the sub-envs, for numba (docs/speed.md).
+"""The step's events, reward and observation as one loop over sub-envs, for numba (docs/speed.md): the batched
+env runs it over its rows, the single env over its one row (:mod:`auvbench.fast_step`).
 
 :func:`post_step` and :func:`move_obstacles` are plain Python over arrays and ``math`` so that ``numba.njit``
 compiles them (through :func:`auvbench.accel.vector_kernel_functions`); without numba they run as they are. They do
 per sub-env what ``World._events``, ``reward.reward_terms``, the ``et``/``oracle`` observations (SPEC §3-§4,
-Eq. 1-16) and the scripted obstacle motion of ``world.py`` do, calling the same equation functions for the reward
-terms (:data:`EQUATIONS`, compiled with the loop), and computing the measured distance in the body frame as the
-single env does (numba's ``hypot`` is the C library's, which differs from CPython's in the last bit of about 0.6%
-of results: an obstacle within one ulp of its reach can still be seen by one and not the other). Those reference
-modules are the spec;
-``tests/test_vector_env.py`` checks these loops, compiled and as plain Python, against the single env on every id.
+Eq. 1-16) and the scripted obstacle motion of ``world.py`` do, calling the same equation functions
+(:data:`EQUATIONS`, compiled with the loop) and CPython's ``hypot`` (:mod:`auvbench.exact_hypot`), so compiled
+they return the plain-Python floats. Those reference modules are the spec; ``tests/test_fast_step.py`` checks the
+single env's step against them byte for byte, and ``tests/test_vector_env.py`` the batched env against the single
+env on every id (to 1e-9: the batched env's vectorised dynamics differ from the scalar kernel by about 1e-14).
 """
 
 from __future__ import annotations
@@ -17,12 +17,15 @@ import math
 
 import numpy as np
 
+from auvbench.exact_hypot import hypot
 from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
     REACH_MARGIN,
     TWO_PI,
     desired_heading,
     normalised_bearing,
     normalised_distance,
+    triggered_bearing,
+    triggered_distance,
     wrap_angle,
 )
 from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, target_reward
@@ -30,6 +33,8 @@ from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, tar
 EQUATIONS = (
     "wrap_angle",
     "desired_heading",
+    "triggered_distance",
+    "triggered_bearing",
     "normalised_distance",
     "normalised_bearing",
     "target_reward",
@@ -103,7 +108,7 @@ def post_step(
                 continue
             px = positions[i, j, 0]
             py = positions[i, j, 1]
-            d = math.hypot(px - x, py - y)  # World._events
+            d = hypot(px - x, py - y)  # World._events
             distances[i, j] = d
             unsafe = d <= unsafe_radius[i, j]
             if unsafe and not in_unsafe[i, j]:
@@ -129,20 +134,20 @@ def post_step(
             dy = py - y
             x_r = cos_psi * dx + sin_psi * dy
             y_r = -sin_psi * dx + cos_psi * dy
-            rho = math.hypot(x_r, y_r)
+            rho = hypot(x_r, y_r)
             if range_noisy[i]:
                 rho = max(0.0, rho + noise[i, j, 0])
             if oracle or rho <= radius[i, j] + sensor_range[i]:  # Eq. 5 on the measured distance
                 alpha = math.atan2(y_r, x_r)
                 if bearing_noisy[i]:
                     alpha = wrap_angle(alpha + noise[i, j, 1])
-                keys[count, 0] = (rho - radius[i, j]) / scale[i]  # Eq. 6, 8 (E_d = 1)
-                keys[count, 1] = alpha / _PI  # Eq. 7, 9
+                keys[count, 0] = triggered_distance(1.0, rho, radius[i, j], sensor_range[i]) / scale[i]  # Eq. 6, 8
+                keys[count, 1] = triggered_bearing(1.0, alpha) / _PI  # Eq. 7, 9 (E_d = 1)
                 count += 1
         out_of_bounds = not (arena[i, 0] <= x <= arena[i, 1] and arena[i, 2] <= y <= arena[i, 3])
         tx = target[i, 0]
         ty = target[i, 1]
-        rho_t = math.hypot(tx - x, ty - y)
+        rho_t = hypot(tx - x, ty - y)
         success = rho_t <= target_radius[i]
         approach = target_distance[i] - rho_t  # meaningless at a reset, where no term is paid
         target_distance[i] = rho_t

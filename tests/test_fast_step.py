@@ -38,7 +38,7 @@ def assert_same_info(a: dict, b: dict, context: str) -> None:
             other = b[key]
             assert isinstance(other, np.ndarray) and value.dtype == other.dtype, f"{context}: {key}"
             assert value.shape == other.shape and value.tobytes() == other.tobytes(), f"{context}: {key}"
-        elif isinstance(value, dict):  # reward_terms: the same values of the same types (an int coefficient stays int)
+        elif isinstance(value, dict):  # reward_terms: the same values of the same types
             assert [(k, type(v), v) for k, v in value.items()] == [(k, type(v), v) for k, v in b[key].items()], context
         else:
             assert value == b[key], f"{context}: {key}"
@@ -94,7 +94,7 @@ def test_fused_step_equals_reference_on_every_id(env_id):
         {"obstacle_slots": 3, "reward": "plain"},
         {"reward_coefficients": {"unsafe_penalty_mode": "per_step", "k_t": 0.7}},
         {"reward_coefficients": {"k_p": 0.8}},
-        {"reward_coefficients": {"unsafe_penalty": -3, "collision_penalty": -50, "k_t": 1}},  # ints stay ints
+        {"reward_coefficients": {"unsafe_penalty": -3, "collision_penalty": -50, "k_t": 1}},  # ints: floats in both
         {"dynamics": "nomoto", "current": (0.2, -1.0)},
         {"action_delay": 2, "rudder_failure": {"step": 20, "kind": "stuck"}},
         {"rudder_failure": {"step": 10, "kind": "weakened", "factor": 0.3}, "sensor_range": 12.0},

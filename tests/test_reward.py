@@ -155,3 +155,13 @@ def test_coefficient_vector_orders_the_values_by_coefficient_names():
     assert COEFFICIENT_NAMES[-1] == "k_p"
     assert coefficient_vector(config) == (0.1, 0.2, 0.3, -4.0, -5.0, -6.0, 7.0, 0.8)
     assert coefficient_vector(RewardConfig(mode="plain", k_o2=0.3))[2] == 0.0  # k_o2 is not applied in plain mode
+
+
+def test_coefficients_are_floats_and_must_be_numbers():
+    config = RewardConfig(unsafe_penalty=-3, collision_penalty=-50, k_t=1)
+    assert [type(getattr(config, name)) for name in ("unsafe_penalty", "collision_penalty", "k_t")] == [float] * 3
+    assert (config.unsafe_penalty, config.collision_penalty, config.k_t) == (-3.0, -50.0, 1.0)
+    with pytest.raises(ValueError, match="reward coefficient success_bonus must be a number, got '15'"):
+        RewardConfig(success_bonus="15")
+    with pytest.raises(ValueError, match="reward coefficient k_p must be a number, got True"):
+        RewardConfig(k_p=True)
