@@ -1,0 +1,59 @@
+"""The single env's step time over Pendulum-v1's, rounds interleaved in one process (median of per-round ratios):
+the quick check behind row 1 of docs/speed.md, for comparing two revisions on a noisy machine.
+
+Run: ``python benchmarks/single_env_ratio.py``; for another revision, with auvbench imported from a worktree of it:
+``git worktree add /tmp/rev <commit> && PYTHONPATH=/tmp/rev python benchmarks/single_env_ratio.py``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+
+import gymnasium as gym
+import numpy as np
+
+import auvbench
+
+PEER = "Pendulum-v1"
+IDS = ("auvbench/MultiObstacle-v0", "auvbench/RandomStatic-v3", "auvbench/RandomDynamic-v3")
+
+
+def _timed(env_id: str, steps: int) -> Callable[[], float]:
+    """µs per step of ``steps`` uniformly random actions, resetting after each episode (as row 1)."""
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    actions = [env.action_space.sample() for _ in range(steps)]
+
+    def run() -> float:
+        start = time.perf_counter()
+        for action in actions:
+            _, _, terminated, truncated, _ = env.step(action)
+            if terminated or truncated:
+                env.reset()
+        return (time.perf_counter() - start) / steps * 1e6
+
+    run()  # warm-up: compilation and caches
+    return run
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=15)
+    parser.add_argument("--steps", type=int, default=3000)
+    args = parser.parse_args(argv)
+    runs = {env_id: _timed(env_id, args.steps) for env_id in (PEER, *IDS)}
+    ratios: dict[str, list[float]] = {env_id: [] for env_id in IDS}
+    for _ in range(args.rounds):
+        times = {env_id: run() for env_id, run in runs.items()}
+        for env_id in IDS:
+            ratios[env_id].append(times[env_id] / times[PEER])
+    print(f"auvbench from {auvbench.__file__}")
+    for env_id in IDS:
+        print(f"{env_id}: {np.median(ratios[env_id]):.2f}x {PEER}'s step time (median of {args.rounds} rounds)")
+
+
+if __name__ == "__main__":
+    main()
