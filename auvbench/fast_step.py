@@ -160,26 +160,29 @@ def _motion_constants(motion: Motion | None) -> tuple[float, float, float, float
     return (ax, ay, (motion.end_b[0] - ax) / length, (motion.end_b[1] - ay) / length, length, motion.speed)
 
 
-def _move_obstacles(world: World, motions: list, dt: float) -> None:
-    """``World.move_obstacles(World.scripted_velocities())`` with ``world.scripted_obstacle_velocity`` inlined."""
-    positions, velocities = [], []
-    for (px, py), (vx, vy), motion in zip(world.obstacle_positions, world.obstacle_velocities, motions):
-        if motion is None:
-            vx = vy = 0.0
+def _move_obstacles(world: World, motions: list, moving: list[int], dt: float) -> None:
+    """``World.move_obstacles(World.scripted_velocities())`` with ``world.scripted_obstacle_velocity`` inlined, for
+    the obstacles in ``moving``; a static obstacle stays where it is with velocity zero, which is what the
+    reference's ``p + 0 * dt`` gives after its first step (before it, ``+ 0.0`` turns a -0.0 coordinate into 0.0)."""
+    positions = world.obstacle_positions
+    positions = [(px + 0.0, py + 0.0) for px, py in positions] if world.steps == 0 else list(positions)
+    velocities = list(world.obstacle_velocities)
+    for j in moving:
+        px, py = positions[j]
+        vx, vy = velocities[j]
+        ax, ay, ux, uy, length, speed = motions[j]
+        along = (px - ax) * ux + (py - ay) * uy
+        if along >= length - END_TOLERANCE:
+            direction = -1.0
+        elif along <= END_TOLERANCE:
+            direction = 1.0
         else:
-            ax, ay, ux, uy, length, speed = motion
-            along = (px - ax) * ux + (py - ay) * uy
-            if along >= length - END_TOLERANCE:
-                direction = -1.0
-            elif along <= END_TOLERANCE:
-                direction = 1.0
-            else:
-                direction = 1.0 if vx * ux + vy * uy > 0.0 else -1.0
-            travelled = min(max(along + direction * speed * dt, 0.0), length)
-            vx = (ax + travelled * ux - px) / dt
-            vy = (ay + travelled * uy - py) / dt
-        positions.append((px + vx * dt, py + vy * dt))
-        velocities.append((vx, vy))
+            direction = 1.0 if vx * ux + vy * uy > 0.0 else -1.0
+        travelled = min(max(along + direction * speed * dt, 0.0), length)
+        vx = (ax + travelled * ux - px) / dt
+        vy = (ay + travelled * uy - py) / dt
+        positions[j] = (px + vx * dt, py + vy * dt)
+        velocities[j] = (vx, vy)
     world.obstacle_positions = positions
     world.obstacle_velocities = velocities
 
@@ -197,7 +200,7 @@ def fused_step(
     vehicle = world.vehicle = VehicleState._make(c.kernel(*world.vehicle, command, current_x, current_y))
     _STATE.pack_into(c.vehicle, 0, *vehicle)
     if c.moving:
-        _move_obstacles(world, c.motions, c.dt)
+        _move_obstacles(world, c.motions, c.moving, c.dt)
         positions = world.obstacle_positions
         for j in c.moving:
             c.positions[0, j] = positions[j]

@@ -17,6 +17,8 @@ RUDDER_FAILURE_KINDS = ("stuck", "weakened")
 
 
 def _finite(owner: str, name: str, value: float) -> float:
+    if type(value) is float and value - value == 0.0:  # a finite float (inf - inf and nan - nan are nan)
+        return value
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ValueError(f"{owner}: {name} must be a finite number, got {value!r}")
     return float(value)
