@@ -194,9 +194,14 @@ def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None
 
 
 @cache
-def vector_kernel_functions() -> dict[str, Callable[..., None]]:
+def vector_kernel_functions(exact: bool = False) -> dict[str, Callable[..., None]]:
     """The loops of :mod:`auvbench.vector_kernels` (``post_step``, ``move_obstacles``) compiled by numba, or the
-    same functions run as plain Python without numba (one definition either way; plain Python is far slower)."""
+    same functions run as plain Python without numba (one definition either way; plain Python is far slower).
+
+    ``exact``: distances with CPython's ``hypot`` (:mod:`auvbench.exact_hypot`), so the compiled loops return the
+    plain-Python floats bit for bit (the single env); otherwise with the C library's, about 10 ns a call faster
+    and different in the last bit of about 0.6% of distances (the batched env, whose vectorised dynamics differ
+    from the scalar kernel by about 1e-14 anyway)."""
     from auvbench import exact_hypot, perception, reward, vector_kernels
 
     if not numba_available():
@@ -208,8 +213,10 @@ def vector_kernel_functions() -> dict[str, Callable[..., None]]:
     # of other modules, so every clone is named by a digest of those modules' sources: an edit to any of them
     # compiles afresh.
     sources = "".join(inspect.getsource(module) for module in (vector_kernels, perception, reward, exact_hypot))
-    digest = hashlib.sha1(sources.encode()).hexdigest()[:12]
-    module_globals = dict(vars(vector_kernels), hypot=_compiled_hypot(digest))
+    digest = hashlib.sha1(sources.encode()).hexdigest()[:12] + ("_exact" if exact else "")
+    module_globals = dict(vars(vector_kernels))
+    if exact:
+        module_globals["hypot"] = _compiled_hypot(digest)
     for name in names:
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}")
         module_globals[name] = numba.njit(cache=True)(clone)

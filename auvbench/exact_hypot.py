@@ -8,8 +8,9 @@ that algorithm, as CPython 3.11 writes it for two arguments, in plain float math
 huge, zero, infinite and NaN ones included.
 
 The loops of :mod:`auvbench.vector_kernels` call :data:`hypot`: ``math.hypot`` itself when they run as plain
-Python, the compiled :func:`cpython_hypot` when numba compiles them (:func:`auvbench.accel.vector_kernel_functions`),
-so the compiled step gives exactly the plain-Python floats.
+Python, the compiled :func:`cpython_hypot` when numba compiles them for the single env
+(:func:`auvbench.accel.vector_kernel_functions` with ``exact=True``), so its compiled step gives exactly the
+plain-Python floats; the batched env's compilation keeps the C library's ``hypot``.
 """
 
 from __future__ import annotations

@@ -124,7 +124,7 @@ def layout_constants(
         dt=layout.dt,
         range_noise_std=perturbations.range_noise_std,
         bearing_noise_std=perturbations.bearing_noise_std,
-        post_step=post_step or direct_entry(vector_kernel_functions()["post_step"], arguments),
+        post_step=post_step or direct_entry(vector_kernel_functions(exact=True)["post_step"], arguments),
         arguments=arguments,
         vehicle=vehicle,
         positions=positions,

@@ -5,10 +5,12 @@ env runs it over its rows, the single env over its one row (:mod:`auvbench.fast_
 compiles them (through :func:`auvbench.accel.vector_kernel_functions`); without numba they run as they are. They do
 per sub-env what ``World._events``, ``reward.reward_terms``, the ``et``/``oracle`` observations (SPEC §3-§4,
 Eq. 1-16) and the scripted obstacle motion of ``world.py`` do, calling the same equation functions
-(:data:`EQUATIONS`, compiled with the loop) and CPython's ``hypot`` (:mod:`auvbench.exact_hypot`), so compiled
-they return the plain-Python floats. Those reference modules are the spec; ``tests/test_fast_step.py`` checks the
-single env's step against them byte for byte, and ``tests/test_vector_env.py`` the batched env against the single
-env on every id (to 1e-9: the batched env's vectorised dynamics differ from the scalar kernel by about 1e-14).
+(:data:`EQUATIONS`, compiled with the loop). Compiled for the single env they compute distances with CPython's
+``hypot`` (:mod:`auvbench.exact_hypot`) and return the plain-Python floats; for the batched env with the C
+library's, which is faster and differs in the last bit of about 0.6% of distances. Those reference modules are
+the spec; ``tests/test_fast_step.py`` checks the single env's step against them byte for byte, and
+``tests/test_vector_env.py`` the batched env against the single env on every id (to 1e-9: the batched env's
+vectorised dynamics differ from the scalar kernel by about 1e-14).
 """
 
 from __future__ import annotations
