@@ -6,14 +6,22 @@ Run: ``python -m benchmarks.dynamics_batch``; the same pair is the ``7-dynamics-
 
 from __future__ import annotations
 
+import argparse
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
 from benchmarks.workloads import DYNAMICS_KINDS, dynamics_batch
 
 
-def main(calls: int = 100, rounds: int = 7, n: int = 1024) -> None:
+def main(argv: Sequence[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--calls", type=int, default=100, help="control steps per round (default 100)")
+    parser.add_argument("--rounds", type=int, default=7, help="alternating rounds (default 7)")
+    parser.add_argument("--vehicles", type=int, default=1024, help="vehicles in the batch (default 1024)")
+    args = parser.parse_args(argv)
+    calls, rounds, n = args.calls, args.rounds, args.vehicles
     workloads = {kind: dynamics_batch(kind, calls, n) for kind in DYNAMICS_KINDS}
     timings: dict[str, list[float]] = {kind: [] for kind in DYNAMICS_KINDS}
     for run in workloads.values():
