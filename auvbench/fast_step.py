@@ -25,6 +25,7 @@ from auvbench.accel import bound_kernel, direct_entry, vector_kernel_functions
 from auvbench.dynamics import VehicleModel, VehicleState
 from auvbench.reward import TERM_NAMES, RewardConfig, coefficient_vector, total_reward
 from auvbench.scenarios import Motion, ScenarioSpec
+from auvbench.vector_kernels import StepArrays
 from auvbench.world import END_TOLERANCE, StepEvents, World
 
 _STATE = Struct("7d")  # a VehicleState written into the kernel's (1, 7) array in one call
@@ -42,7 +43,7 @@ class LayoutConstants(NamedTuple):
     range_noise_std: float  # m, on the measured distance (observation only)
     bearing_noise_std: float  # rad, on the measured bearing (observation only)
     post_step: Callable[..., None]  # auvbench.vector_kernels.post_step for these arguments (accel.direct_entry)
-    arguments: tuple  # post_step's, in its order
+    arguments: StepArrays  # post_step's
     vehicle: np.ndarray  # (1, 7) in
     positions: np.ndarray  # (1, K, 2) in
     noise: np.ndarray  # (K, 2) in: range and bearing noise scaled by their std
@@ -83,37 +84,37 @@ def layout_constants(
     flags = np.zeros((1, 3), dtype=bool)
     terms = np.zeros((len(TERM_NAMES), 1))
     observations = np.zeros((1, 4 + 2 * slots), dtype=np.float32)
-    arguments = (
-        np.zeros(1, dtype=np.int64),  # rows
-        vehicle,
-        positions,
-        np.ones((1, k), dtype=bool),  # mask
-        np.array([[o.radius for o in obstacles]], dtype=np.float64).reshape(1, k),
-        np.array([[layout.collision_radius(o) for o in obstacles]], dtype=np.float64).reshape(1, k),
-        np.array([[layout.unsafe_radius(o) for o in obstacles]], dtype=np.float64).reshape(1, k),
-        np.array([layout.target], dtype=np.float64),
-        np.array([layout.target_radius], dtype=np.float64),
-        np.array([[arena.x_min, arena.x_max, arena.y_min, arena.y_max]], dtype=np.float64),
-        np.array([hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius]),  # Eq. 10's denominator
-        np.array([[arena.x_max - arena.x_min, arena.y_max - arena.y_min]], dtype=np.float64),
-        np.array([sensor_range], dtype=np.float64),  # the slots' distance scale
-        np.array([sensor_range], dtype=np.float64),
-        noise,
-        np.array([perturbations.range_noise_std > 0.0]),
-        np.array([perturbations.bearing_noise_std > 0.0]),
-        np.asarray(coefficient_vector(reward), dtype=np.float64),
-        reward.unsafe_penalty_mode == "once",
-        False,  # not the oracle observation
-        in_unsafe,
-        target_distance,
-        min_distances,
-        distances,
-        detected,
-        flags,
-        terms,
-        np.zeros(1),  # rewards: Eq. 16 is summed from the terms, as reward.total_reward does
-        observations,
-        np.empty((k, 2)),  # the kernel's scratch
+    arguments = StepArrays(
+        rows=np.zeros(1, dtype=np.int64),
+        vehicle=vehicle,
+        positions=positions,
+        mask=np.ones((1, k), dtype=bool),
+        radius=np.array([[o.radius for o in obstacles]], dtype=np.float64).reshape(1, k),
+        collision_radius=np.array([[layout.collision_radius(o) for o in obstacles]], dtype=np.float64).reshape(1, k),
+        unsafe_radius=np.array([[layout.unsafe_radius(o) for o in obstacles]], dtype=np.float64).reshape(1, k),
+        target=np.array([layout.target], dtype=np.float64),
+        target_radius=np.array([layout.target_radius], dtype=np.float64),
+        arena=np.array([[arena.x_min, arena.x_max, arena.y_min, arena.y_max]], dtype=np.float64),
+        target_scale=np.array([hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius]),
+        spans=np.array([[arena.x_max - arena.x_min, arena.y_max - arena.y_min]], dtype=np.float64),
+        scale=np.array([sensor_range], dtype=np.float64),
+        sensor_range=np.array([sensor_range], dtype=np.float64),
+        noise=noise,
+        range_noisy=np.array([perturbations.range_noise_std > 0.0]),
+        bearing_noisy=np.array([perturbations.bearing_noise_std > 0.0]),
+        coefficients=np.asarray(coefficient_vector(reward), dtype=np.float64),
+        charge_once=reward.unsafe_penalty_mode == "once",
+        oracle=False,
+        in_unsafe=in_unsafe,
+        target_distance=target_distance,
+        min_distances=min_distances,
+        distances=distances,
+        detected=detected,
+        flags=flags,
+        terms=terms,
+        rewards=np.zeros(1),  # Eq. 16 is summed from the terms, as reward.total_reward does
+        observations=observations,
+        keys=np.empty((k, 2)),
     )
     motions = [_motion_constants(o.motion) for o in obstacles]
     return LayoutConstants(

@@ -52,6 +52,7 @@ from auvbench.observations import EventTriggeredObservation, OracleObservation, 
 from auvbench.reward import TERM_NAMES, coefficient_vector
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig, draw_arrays
+from auvbench.vector_kernels import StepArrays
 from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
 
 _FAR = 1.0e6  # m: where padded obstacle slots sit (they are masked out everywhere as well)
@@ -414,36 +415,38 @@ class AUVVectorEnv(VectorEnv):
             bearing_on[noisy] = s["bearing_std"][noisy] > 0.0
         oracle = isinstance(self.observation_type, OracleObservation)
         self._post_step(
-            rows,
-            self.vehicle,
-            self.obstacle_positions,
-            s["mask"],
-            s["radius"],
-            s["collision_radius"],
-            s["unsafe_radius"],
-            s["target"],
-            s["target_radius"],
-            s["arena"],
-            s["target_scale"],
-            s["spans"],
-            s["diagonal"] if oracle else s["sensor_range"],
-            s["sensor_range"],
-            noise,
-            range_on,
-            bearing_on,
-            self._coefficients,
-            self.reward_config.unsafe_penalty_mode == "once",
-            oracle,
-            self.in_unsafe_zone,
-            self.target_distance,
-            self.min_distances,
-            self.obstacle_distances,
-            self.detected,
-            self._flags,
-            terms,
-            rewards,
-            self._sonar_header if sonar else self._observations,
-            np.empty((self.slots, 2)),
+            *StepArrays(
+                rows=rows,
+                vehicle=self.vehicle,
+                positions=self.obstacle_positions,
+                mask=s["mask"],
+                radius=s["radius"],
+                collision_radius=s["collision_radius"],
+                unsafe_radius=s["unsafe_radius"],
+                target=s["target"],
+                target_radius=s["target_radius"],
+                arena=s["arena"],
+                target_scale=s["target_scale"],
+                spans=s["spans"],
+                scale=s["diagonal"] if oracle else s["sensor_range"],
+                sensor_range=s["sensor_range"],
+                noise=noise,
+                range_noisy=range_on,
+                bearing_noisy=bearing_on,
+                coefficients=self._coefficients,
+                charge_once=self.reward_config.unsafe_penalty_mode == "once",
+                oracle=oracle,
+                in_unsafe=self.in_unsafe_zone,
+                target_distance=self.target_distance,
+                min_distances=self.min_distances,
+                distances=self.obstacle_distances,
+                detected=self.detected,
+                flags=self._flags,
+                terms=terms,
+                rewards=rewards,
+                observations=self._sonar_header if sonar else self._observations,
+                keys=np.empty((self.slots, 2)),
+            )
         )
         if sonar:
             self._observations[rows, :4] = self._sonar_header[rows]

@@ -16,6 +16,7 @@ vectorised dynamics differ from the scalar kernel by about 1e-14).
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 
@@ -54,38 +55,75 @@ def clip(value: float) -> float:
     return -1.0 if value < -1.0 else 1.0 if value > 1.0 else value
 
 
+class StepArrays(NamedTuple):
+    """:func:`post_step`'s arguments by name, in its order (built by keyword, passed as ``post_step(*arrays)``;
+    ``tests/test_vector_env.py`` checks the fields against the signature). N sub-envs, K obstacle slots."""
+
+    rows: np.ndarray  # indices of the sub-envs to update
+    vehicle: np.ndarray  # (N, 7) state after the step
+    positions: np.ndarray  # (N, K, 2) obstacle centres, m
+    mask: np.ndarray  # (N, K) real obstacle slots
+    radius: np.ndarray  # (N, K) phi_o, m
+    collision_radius: np.ndarray  # (N, K) m
+    unsafe_radius: np.ndarray  # (N, K) m
+    target: np.ndarray  # (N, 2) m
+    target_radius: np.ndarray  # (N,) m
+    arena: np.ndarray  # (N, 4) x_min, x_max, y_min, y_max
+    target_scale: np.ndarray  # (N,) Eq. 10's denominator, m
+    spans: np.ndarray  # (N, 2) arena extents, m
+    scale: np.ndarray  # (N,) slot distance scale: sensor range (et) or arena diagonal (oracle), m
+    sensor_range: np.ndarray  # (N,) rho_max, m
+    noise: np.ndarray  # (N, K, 2) range and bearing noise already scaled by their std (zero if none)
+    range_noisy: np.ndarray  # (N,) range noise on
+    bearing_noisy: np.ndarray  # (N,) bearing noise on
+    coefficients: np.ndarray  # reward.COEFFICIENT_NAMES: k_t, k_o1, eff. k_o2, unsafe, collision, oob, success, k_p
+    charge_once: bool  # unsafe_penalty_mode == "once"
+    oracle: bool  # oracle observation (every obstacle visible) instead of et
+    in_unsafe: np.ndarray  # (N, K) in: E_r of the last step; out: this step's
+    target_distance: np.ndarray  # (N,) in: rho_t of the last step; out: this step's (the progress term's approach)
+    min_distances: np.ndarray  # (N, K) running minimum, updated (set +inf first to start it)
+    distances: np.ndarray  # (N, K) out: centre distances (NaN in padded slots)
+    detected: np.ndarray  # (N, K) out: E_d with the true distance (Eq. 5)
+    flags: np.ndarray  # (N, 3) out: collision, out_of_bounds, success (inside the target circle)
+    terms: np.ndarray  # (7, N) out: reward.TERM_NAMES (target, obstacle, unsafe, collision, ..., progress)
+    rewards: np.ndarray  # (N,) out: the sum of the terms (Eq. 16)
+    observations: np.ndarray  # (N, 4 + 2 slots) float32 out
+    keys: np.ndarray  # (K, 2) scratch
+
+
 def post_step(
-    rows: np.ndarray,  # indices of the sub-envs to update
-    vehicle: np.ndarray,  # (N, 7) state after the step
-    positions: np.ndarray,  # (N, K, 2) obstacle centres, m
-    mask: np.ndarray,  # (N, K) real obstacle slots
-    radius: np.ndarray,  # (N, K) phi_o, m
-    collision_radius: np.ndarray,  # (N, K) m
-    unsafe_radius: np.ndarray,  # (N, K) m
-    target: np.ndarray,  # (N, 2) m
-    target_radius: np.ndarray,  # (N,) m
-    arena: np.ndarray,  # (N, 4) x_min, x_max, y_min, y_max
-    target_scale: np.ndarray,  # (N,) Eq. 10's denominator, m
-    spans: np.ndarray,  # (N, 2) arena extents, m
-    scale: np.ndarray,  # (N,) slot distance scale: sensor range (et) or arena diagonal (oracle), m
-    sensor_range: np.ndarray,  # (N,) rho_max, m
-    noise: np.ndarray,  # (N, K, 2) range and bearing noise already scaled by their std (zero if none)
-    range_noisy: np.ndarray,  # (N,) range noise on
-    bearing_noisy: np.ndarray,  # (N,) bearing noise on
-    coefficients: np.ndarray,  # reward.COEFFICIENT_NAMES: k_t, k_o1, eff. k_o2, unsafe, collision, oob, success, k_p
-    charge_once: bool,  # unsafe_penalty_mode == "once"
-    oracle: bool,  # oracle observation (every obstacle visible) instead of et
-    in_unsafe: np.ndarray,  # (N, K) in: E_r of the last step; out: this step's
-    target_distance: np.ndarray,  # (N,) in: rho_t of the last step; out: this step's (the progress term's approach)
-    min_distances: np.ndarray,  # (N, K) running minimum, updated (set +inf first to start it)
-    distances: np.ndarray,  # (N, K) out: centre distances (NaN in padded slots)
-    detected: np.ndarray,  # (N, K) out: E_d with the true distance (Eq. 5)
-    flags: np.ndarray,  # (N, 3) out: collision, out_of_bounds, success (inside the target circle)
-    terms: np.ndarray,  # (7, N) out: reward.TERM_NAMES (target, obstacle, unsafe, collision, ..., progress)
-    rewards: np.ndarray,  # (N,) out: the sum of the terms (Eq. 16)
-    observations: np.ndarray,  # (N, 4 + 2 slots) float32 out
-    keys: np.ndarray,  # (K, 2) scratch
+    rows: np.ndarray,
+    vehicle: np.ndarray,
+    positions: np.ndarray,
+    mask: np.ndarray,
+    radius: np.ndarray,
+    collision_radius: np.ndarray,
+    unsafe_radius: np.ndarray,
+    target: np.ndarray,
+    target_radius: np.ndarray,
+    arena: np.ndarray,
+    target_scale: np.ndarray,
+    spans: np.ndarray,
+    scale: np.ndarray,
+    sensor_range: np.ndarray,
+    noise: np.ndarray,
+    range_noisy: np.ndarray,
+    bearing_noisy: np.ndarray,
+    coefficients: np.ndarray,
+    charge_once: bool,
+    oracle: bool,
+    in_unsafe: np.ndarray,
+    target_distance: np.ndarray,
+    min_distances: np.ndarray,
+    distances: np.ndarray,
+    detected: np.ndarray,
+    flags: np.ndarray,
+    terms: np.ndarray,
+    rewards: np.ndarray,
+    observations: np.ndarray,
+    keys: np.ndarray,
 ) -> None:
+    """Events, reward terms and observation of the sub-envs ``rows``: the arrays of :class:`StepArrays`."""
     n_slots = mask.shape[1]
     slots = (observations.shape[1] - 4) // 2
     k_t, k_o1, k_o2 = coefficients[0], coefficients[1], coefficients[2]

@@ -263,3 +263,9 @@ def test_an_obstacle_at_the_edge_of_its_reach_is_seen_as_the_single_env_sees_it(
     batch, _ = AUVVectorEnv(1, scenario).reset(seed=0)
     assert single[4:].tolist() == [1.0, 1.0]  # undetected
     assert batch[0].tobytes() == single.tobytes()
+
+
+def test_step_arrays_name_the_kernel_arguments_in_order():
+    import inspect
+
+    assert vector_kernels.StepArrays._fields == tuple(inspect.signature(vector_kernels.post_step).parameters)
