@@ -217,6 +217,17 @@ class AUVEnv(gym.Env):
         obs = self.observation_type.observe(self.world, self.np_random)
         return obs, total_reward(terms), terminated, info
 
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickling (``copy.deepcopy``, cloudpickle): everything but the step's arrays and compiled entry point,
+        which are rebuilt from the world, the state they mirror, when unpickled."""
+        state = self.__dict__.copy()
+        state["_fast"] = None
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._fast = self._fast_constants()
+
     def _fast_constants(self) -> LayoutConstants | None:
         """The fused step's constants for the current layout, or None where the reference step runs."""
         if not isinstance(self.observation_type, EventTriggeredObservation):

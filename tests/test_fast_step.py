@@ -119,3 +119,22 @@ def test_the_equivalence_tests_reach_every_branch_of_the_step():
         "obstacle out of reach", "slot distance tie",
     ]  # fmt: skip
     assert {name: reached[name] for name in expected if reached[name] == 0} == {}
+
+
+@pytest.mark.parametrize("copy_env", ["pickle", "deepcopy"])
+def test_a_copy_taken_mid_episode_steps_on_like_the_original(copy_env):
+    """The step's arrays and compiled entry point are not pickled: they are rebuilt from the world (SuperSuit's
+    vector envs cloudpickle their envs; Gymnasium wrappers deepcopy them)."""
+    import copy
+    import pickle
+
+    env = gym.make("auvbench/RandomDynamicHard-v3")
+    env.reset(seed=4)
+    actions = np.random.default_rng(0).uniform(-1.0, 1.0, (60, 1)).astype(np.float32)
+    for action in actions[:25]:
+        env.step(action)
+    twin = pickle.loads(pickle.dumps(env)) if copy_env == "pickle" else copy.deepcopy(env)
+    for t, action in enumerate(actions[25:]):
+        a, b = env.step(action), twin.step(action)
+        assert a[0].tobytes() == b[0].tobytes() and a[1:4] == b[1:4], t
+        assert_same_info(a[4], b[4], f"step {t}")
