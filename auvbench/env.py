@@ -13,7 +13,7 @@ from auvbench.accel import accelerate
 from auvbench.array_info import array_info, check_info_format
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.env_limits import check_env_kwargs
-from auvbench.fast_step import LayoutConstants, fused_step, layout_constants, reset_state
+from auvbench.fast_step import LayoutStep, fused_step, layout_step, reset_state
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
@@ -228,12 +228,12 @@ class AUVEnv(gym.Env):
         self.__dict__.update(state)
         self._fast = self._fast_constants()
 
-    def _fast_constants(self) -> LayoutConstants | None:
+    def _fast_constants(self) -> LayoutStep | None:
         """The fused step's constants for the current layout, or None where the reference step runs."""
         if not isinstance(self.observation_type, EventTriggeredObservation):
             return None
         previous = getattr(self, "_fast", None)
-        return layout_constants(
+        return layout_step(
             self.layout, self.model, self.reward_config, self.observation_type.slots, self.world,
             previous.post_step if previous is not None else None,
         )  # fmt: skip

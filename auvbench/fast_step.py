@@ -3,7 +3,7 @@ env on a batch of one (docs/speed.md: a step as cheap as Pendulum's).
 
 :func:`fused_step` advances the vehicle with the model's bound kernel (``World.step``'s actuator and dynamics
 part) and the scripted obstacles, then runs :func:`auvbench.vector_kernels.post_step` on the one row of
-:class:`LayoutConstants` for the events, reward terms and event-triggered observation (SPEC §2-§4, Eq. 1-16),
+:class:`LayoutStep` for the events, reward terms and event-triggered observation (SPEC §2-§4, Eq. 1-16),
 and builds ``AUVEnv.step``'s info from its arrays. The batched env runs the same kernel over its rows, so the
 step's events, reward and observation are written once (besides the reference modules ``world.py``,
 ``reward.py`` and ``observations.py``, which stay the spec and serve the oracle and sonar observations and the
@@ -31,7 +31,7 @@ from auvbench.world import END_TOLERANCE, StepEvents, World
 _STATE = Struct("7d")  # a VehicleState written into the kernel's (1, 7) array in one call
 
 
-class LayoutConstants(NamedTuple):
+class LayoutStep(NamedTuple):
     """One layout's step: the dynamics' constants and :func:`auvbench.vector_kernels.post_step`'s arguments
     for a batch of one, with the arrays the step writes (views of those arguments)."""
 
@@ -57,14 +57,14 @@ class LayoutConstants(NamedTuple):
     observation: np.ndarray  # (4 + 2 slots,) float32 out
 
 
-def layout_constants(
+def layout_step(
     layout: ScenarioSpec,
     model: VehicleModel,
     reward: RewardConfig,
     slots: int,
     world: World,
     post_step: Callable[..., None] | None = None,
-) -> LayoutConstants:
+) -> LayoutStep:
     """The step of ``layout`` for a model, a reward and ``slots`` observation slots, its state taken from
     ``world`` (just reset). ``post_step``: the entry point an earlier call returned (its argument types are
     always these), to skip looking it up."""
@@ -117,7 +117,7 @@ def layout_constants(
         keys=np.empty((k, 2)),
     )
     motions = [_motion_constants(o.motion) for o in obstacles]
-    return LayoutConstants(
+    return LayoutStep(
         kernel=bound_kernel(model, layout.dt, layout.substeps),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
         motions=motions,
@@ -141,14 +141,14 @@ def layout_constants(
     )
 
 
-def reset_state(constants: LayoutConstants, world: World) -> None:
+def reset_state(step: LayoutStep, world: World) -> None:
     """Start another episode on the same layout: the step's state arrays from ``world`` (just reset)."""
-    _STATE.pack_into(constants.vehicle, 0, *world.vehicle)
+    _STATE.pack_into(step.vehicle, 0, *world.vehicle)
     if world.obstacle_positions:
-        constants.positions[0] = world.obstacle_positions
-    constants.in_unsafe[:] = world.events.unsafe
-    constants.target_distance[0] = world.events.target_distance
-    constants.min_distances[:] = world.min_distances
+        step.positions[0] = world.obstacle_positions
+    step.in_unsafe[:] = world.events.unsafe
+    step.target_distance[0] = world.events.target_distance
+    step.min_distances[:] = world.min_distances
 
 
 def _motion_constants(motion: Motion | None) -> tuple[float, float, float, float, float, float] | None:
@@ -189,12 +189,12 @@ def _move_obstacles(world: World, motions: list, moving: list[int], dt: float) -
 
 
 def fused_step(
-    world: World, command_rad: float, constants: LayoutConstants, layout_seed: int, rng: np.random.Generator
+    world: World, command_rad: float, step: LayoutStep, layout_seed: int, rng: np.random.Generator
 ) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
     """Advance ``world`` one step under the rudder command (rad); returns (observation, reward, terminated,
     info) as ``AUVEnv.step`` builds them from the reference functions. ``rng`` draws the sensor noise (per
     obstacle: range, then bearing), as ``observations.measured_obstacles``, all in one call."""
-    c = constants
+    c = step
     # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
     command = command_rad if c.plain_rudder else world.applied_rudder_command(command_rad)
     current_x, current_y = world.current_velocity
