@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from math import hypot
-from operator import gt
 from struct import Struct
 from typing import Any, NamedTuple
 
@@ -52,7 +51,7 @@ class LayoutStep(NamedTuple):
     min_distances: np.ndarray  # (K,) state
     distances: np.ndarray  # (K,) out
     detected: np.ndarray  # (K,) out
-    flags: np.ndarray  # (3,) out: collision, out of bounds, inside the target circle
+    flags: np.ndarray  # (4,) out: collision, out of bounds, inside the target circle, entered an unsafe zone
     terms: np.ndarray  # (7,) out, reward.TERM_NAMES
     observation: np.ndarray  # (4 + 2 slots,) float32 out
 
@@ -81,7 +80,7 @@ def layout_step(
     min_distances = np.array([world.min_distances], dtype=np.float64).reshape(1, k)
     distances = np.zeros((1, k))
     detected = np.zeros((1, k), dtype=bool)
-    flags = np.zeros((1, 3), dtype=bool)
+    flags = np.zeros((1, 4), dtype=bool)
     terms = np.zeros((len(TERM_NAMES), 1))
     observations = np.zeros((1, 4 + 2 * slots), dtype=np.float32)
     arguments = StepArrays(
@@ -219,12 +218,10 @@ def fused_step(
     c.post_step(*c.arguments)
     distances = c.distances.tolist()
     unsafe = c.in_unsafe.tolist()
-    collision, out_of_bounds, success = c.flags.tolist()
+    collision, out_of_bounds, success, entered = c.flags.tolist()
     rho_t = c.target_distance.item()
-    events = world.events
-    entered = any(map(gt, unsafe, events.unsafe))  # in an unsafe circle now and not at the last step
     world.events = StepEvents(
-        distances, collision, out_of_bounds, success, unsafe, entered, rho_t, events.target_distance - rho_t
+        distances, collision, out_of_bounds, success, unsafe, entered, rho_t, world.events.target_distance - rho_t
     )
     world.min_distances = c.min_distances.tolist()
     terms = dict(zip(TERM_NAMES, c.terms.tolist()))

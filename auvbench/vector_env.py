@@ -201,7 +201,7 @@ class AUVVectorEnv(VectorEnv):
         self.in_unsafe_zone = np.zeros((n, k), dtype=bool)
         self.target_distance = np.zeros(n)  # rho_t after the last step, m
         self._approach = np.zeros(n)  # rho_t before the last step less after it, m
-        self._flags = np.zeros((n, 3), dtype=bool)
+        self._flags = np.zeros((n, 4), dtype=bool)  # the kernel's: collision, out of bounds, success, entered unsafe
         # Inside the target circle is "success" here; info's is_success also needs no collision.
         self.collision, self.out_of_bounds, self.success = self._flags[:, 0], self._flags[:, 1], self._flags[:, 2]
         self._observations = np.zeros((n, *self.single_observation_space.shape), dtype=np.float32)
