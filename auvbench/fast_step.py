@@ -72,12 +72,12 @@ def layout_step(
     arena = layout.arena
     perturbations = layout.perturbations
     sensor_range = layout.sensor_range
-    vehicle = np.array([world.vehicle], dtype=np.float64)
-    positions = np.array(world.obstacle_positions, dtype=np.float64).reshape(1, k, 2)
+    vehicle = np.zeros((1, 7))  # the state arrays are filled from the world by reset_state below
+    positions = np.zeros((1, k, 2))
     noise = np.zeros((1, k, 2))
-    in_unsafe = np.array([world.events.unsafe], dtype=bool).reshape(1, k)
-    target_distance = np.array([world.events.target_distance], dtype=np.float64)
-    min_distances = np.array([world.min_distances], dtype=np.float64).reshape(1, k)
+    in_unsafe = np.zeros((1, k), dtype=bool)
+    target_distance = np.zeros(1)
+    min_distances = np.zeros((1, k))
     distances = np.zeros((1, k))
     detected = np.zeros((1, k), dtype=bool)
     flags = np.zeros((1, 4), dtype=bool)
@@ -116,7 +116,7 @@ def layout_step(
         keys=np.empty((k, 2)),
     )
     motions = [_motion_constants(o.motion) for o in obstacles]
-    return LayoutStep(
+    step = LayoutStep(
         kernel=bound_kernel(model, layout.dt, layout.substeps),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
         motions=motions,
@@ -138,10 +138,13 @@ def layout_step(
         terms=terms[:, 0],
         observation=observations[0],
     )
+    reset_state(step, world)
+    return step
 
 
 def reset_state(step: LayoutStep, world: World) -> None:
-    """Start another episode on the same layout: the step's state arrays from ``world`` (just reset)."""
+    """The step's state arrays from ``world`` (just reset): for a new layout, and for another episode on the
+    same one."""
     _STATE.pack_into(step.vehicle, 0, *world.vehicle)
     if world.obstacle_positions:
         step.positions[0] = world.obstacle_positions
