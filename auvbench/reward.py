@@ -23,9 +23,6 @@ if TYPE_CHECKING:
     from auvbench.world import World
 
 REWARD_MODES = ("et", "plain")
-_COEFFICIENT_FIELDS = (
-    "k_t", "k_o1", "k_o2", "unsafe_penalty", "collision_penalty", "out_of_bounds_penalty", "success_bonus", "k_p",
-)  # fmt: skip
 UNSAFE_PENALTY_MODES = ("once", "per_step")
 
 
@@ -57,7 +54,8 @@ class RewardConfig:
             raise ValueError(
                 f"unsafe_penalty_mode must be one of {UNSAFE_PENALTY_MODES}, got {self.unsafe_penalty_mode!r}"
             )
-        for name in _COEFFICIENT_FIELDS:  # floats, as the compiled steps compute them (an int -3 becomes -3.0)
+        coefficients = [f.name for f in fields(self) if f.type == "float"]  # the annotations are strings here
+        for name in coefficients:  # floats, as the compiled steps compute them (an int -3 becomes -3.0)
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ValueError(f"reward coefficient {name} must be a number, got {value!r}")
