@@ -272,11 +272,16 @@ def compiled_layout_batch() -> Callable[..., None]:
     from auvbench.scenarios import barrier_layouts
 
     if not numba_available():
-        return barrier_layouts.layout_batch
+
+        def python_layout_batch(*arguments: np.ndarray) -> None:
+            with np.errstate(over="ignore"):  # SplitMix64 wraps around on purpose; numpy's scalars warn
+                barrier_layouts.layout_batch(*arguments)
+
+        return python_layout_batch
     import numba
 
     module_globals = dict(vars(barrier_layouts))
-    for name in ("_draw", "straight_path_y", "layout_kernel"):
+    for name in ("_draw", "splitmix_uniform", "straight_path_y", "layout_kernel"):
         function = getattr(barrier_layouts, name)
         module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
     return numba.njit(cache=True)(_clone(barrier_layouts.layout_batch, module_globals, "layout_batch"))

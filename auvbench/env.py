@@ -232,10 +232,9 @@ class AUVEnv(gym.Env):
         """The fused step's constants for the current layout, or None where the reference step runs."""
         if not isinstance(self.observation_type, EventTriggeredObservation):
             return None
-        previous = getattr(self, "_fast", None)
         return layout_step(
             self.layout, self.model, self.reward_config, self.observation_type.slots, self.world,
-            previous.post_step if previous is not None else None,
+            getattr(self, "_fast", None),
         )  # fmt: skip
 
     def _info(self, terms: dict[str, float]) -> dict[str, Any]:

@@ -62,59 +62,55 @@ def layout_step(
     reward: RewardConfig,
     slots: int,
     world: World,
-    post_step: Callable[..., None] | None = None,
+    previous: LayoutStep | None = None,
 ) -> LayoutStep:
     """The step of ``layout`` for a model, a reward and ``slots`` observation slots, its state taken from
-    ``world`` (just reset). ``post_step``: the entry point an earlier call returned (its argument types are
-    always these), to skip looking it up."""
+    ``world`` (just reset). ``previous``: this env's step of an earlier layout, whose entry point (its argument
+    types are always these) and reward coefficients are taken over."""
     obstacles = layout.obstacles
     k = len(obstacles)
+    radii = [o.radius for o in obstacles]
+    collision_margin, unsafe_margin = layout.collision_margin, layout.unsafe_margin  # SPEC §4's circles:
+    circles = np.array(  # radius, collision radius (phi_o + margin), unsafe radius; each row C-contiguous
+        [radii, [r + collision_margin for r in radii], [r + unsafe_margin for r in radii]], dtype=np.float64
+    ).reshape(3, 1, k)
     arena = layout.arena
     perturbations = layout.perturbations
     sensor_range = layout.sensor_range
-    vehicle = np.zeros((1, 7))  # the state arrays are filled from the world by reset_state below
+    # The state arrays are filled from the world by reset_state below; the arrays of one row are taken over
+    # from the previous layout's step and written in place (cheaper than new ones).
+    shared = previous.arguments if previous is not None else _row_arrays(slots)
+    shared.target[0] = layout.target
+    shared.target_radius[0] = layout.target_radius
+    shared.arena[0] = (arena.x_min, arena.x_max, arena.y_min, arena.y_max)
+    shared.target_scale[0] = hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius
+    shared.spans[0] = (arena.x_max - arena.x_min, arena.y_max - arena.y_min)
+    shared.scale[0] = shared.sensor_range[0] = sensor_range
+    shared.range_noisy[0] = perturbations.range_noise_std > 0.0
+    shared.bearing_noisy[0] = perturbations.bearing_noise_std > 0.0
     positions = np.zeros((1, k, 2))
     noise = np.zeros((1, k, 2))
     in_unsafe = np.zeros((1, k), dtype=bool)
-    target_distance = np.zeros(1)
     min_distances = np.zeros((1, k))
     distances = np.zeros((1, k))
     detected = np.zeros((1, k), dtype=bool)
-    flags = np.zeros((1, 4), dtype=bool)
-    terms = np.zeros((len(TERM_NAMES), 1))
-    observations = np.zeros((1, 4 + 2 * slots), dtype=np.float32)
-    arguments = StepArrays(
-        rows=np.zeros(1, dtype=np.int64),
-        vehicle=vehicle,
+    arguments = shared._replace(
         positions=positions,
         mask=np.ones((1, k), dtype=bool),
-        radius=np.array([[o.radius for o in obstacles]], dtype=np.float64).reshape(1, k),
-        collision_radius=np.array([[layout.collision_radius(o) for o in obstacles]], dtype=np.float64).reshape(1, k),
-        unsafe_radius=np.array([[layout.unsafe_radius(o) for o in obstacles]], dtype=np.float64).reshape(1, k),
-        target=np.array([layout.target], dtype=np.float64),
-        target_radius=np.array([layout.target_radius], dtype=np.float64),
-        arena=np.array([[arena.x_min, arena.x_max, arena.y_min, arena.y_max]], dtype=np.float64),
-        target_scale=np.array([hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius]),
-        spans=np.array([[arena.x_max - arena.x_min, arena.y_max - arena.y_min]], dtype=np.float64),
-        scale=np.array([sensor_range], dtype=np.float64),
-        sensor_range=np.array([sensor_range], dtype=np.float64),
+        radius=circles[0],
+        collision_radius=circles[1],
+        unsafe_radius=circles[2],
         noise=noise,
-        range_noisy=np.array([perturbations.range_noise_std > 0.0]),
-        bearing_noisy=np.array([perturbations.bearing_noise_std > 0.0]),
-        coefficients=np.asarray(coefficient_vector(reward), dtype=np.float64),
+        coefficients=shared.coefficients if previous is not None else np.asarray(coefficient_vector(reward)),
         charge_once=reward.unsafe_penalty_mode == "once",
-        oracle=False,
         in_unsafe=in_unsafe,
-        target_distance=target_distance,
         min_distances=min_distances,
         distances=distances,
         detected=detected,
-        flags=flags,
-        terms=terms,
-        rewards=np.zeros(1),  # Eq. 16 is summed from the terms, as reward.total_reward does
-        observations=observations,
         keys=np.empty((k, 2)),
     )
+    vehicle, target_distance, flags = arguments.vehicle, arguments.target_distance, arguments.flags
+    terms, observations = arguments.terms, arguments.observations
     motions = [_motion_constants(o.motion) for o in obstacles]
     step = LayoutStep(
         kernel=bound_kernel(model, layout.dt, layout.substeps),
@@ -124,7 +120,7 @@ def layout_step(
         dt=layout.dt,
         range_noise_std=perturbations.range_noise_std,
         bearing_noise_std=perturbations.bearing_noise_std,
-        post_step=post_step or direct_entry(vector_kernel_functions(exact=True)["post_step"], arguments),
+        post_step=previous.post_step if previous is not None else direct_entry(exact_post_step(), arguments),
         arguments=arguments,
         vehicle=vehicle,
         positions=positions,
@@ -140,6 +136,49 @@ def layout_step(
     )
     reset_state(step, world)
     return step
+
+
+def _row_arrays(slots: int) -> StepArrays:
+    """:class:`StepArrays` for a batch of one, with the arrays that do not depend on the number of obstacles
+    (the others are empty placeholders, replaced per layout); the reward coefficients are set by the caller."""
+    no_obstacles = np.zeros((1, 0))
+    return StepArrays(
+        rows=np.zeros(1, dtype=np.int64),
+        vehicle=np.zeros((1, 7)),
+        positions=np.zeros((1, 0, 2)),
+        mask=np.zeros((1, 0), dtype=bool),
+        radius=no_obstacles,
+        collision_radius=no_obstacles,
+        unsafe_radius=no_obstacles,
+        target=np.zeros((1, 2)),
+        target_radius=np.zeros(1),
+        arena=np.zeros((1, 4)),
+        target_scale=np.zeros(1),
+        spans=np.zeros((1, 2)),
+        scale=np.zeros(1),
+        sensor_range=np.zeros(1),
+        noise=np.zeros((1, 0, 2)),
+        range_noisy=np.zeros(1, dtype=bool),
+        bearing_noisy=np.zeros(1, dtype=bool),
+        coefficients=np.zeros(0),
+        charge_once=False,
+        oracle=False,
+        in_unsafe=np.zeros((1, 0), dtype=bool),
+        target_distance=np.zeros(1),
+        min_distances=no_obstacles,
+        distances=no_obstacles,
+        detected=np.zeros((1, 0), dtype=bool),
+        flags=np.zeros((1, 4), dtype=bool),
+        terms=np.zeros((len(TERM_NAMES), 1)),
+        rewards=np.zeros(1),  # Eq. 16 is summed from the terms, as reward.total_reward does
+        observations=np.zeros((1, 4 + 2 * slots), dtype=np.float32),
+        keys=np.empty((0, 2)),
+    )
+
+
+def exact_post_step() -> Callable[..., None]:
+    """The step kernel compiled with CPython's hypot (:func:`auvbench.accel.vector_kernel_functions`)."""
+    return vector_kernel_functions(exact=True)["post_step"]
 
 
 def reset_state(step: LayoutStep, world: World) -> None:

@@ -15,6 +15,7 @@ from auvbench.properties import LIMITS, controller_episodes, straight_collisions
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, VERSION_HISTORY, get, names
 from auvbench.scenarios import barrier_layouts as bl
 from auvbench.scenarios.registry import MAIN_TRACK, V1_RANDOM, V2_RANDOM
+from auvbench.scenarios.spec import ScenarioSpec, unchecked
 
 CONFIGS = {name: get(name).random for name in MAIN_TRACK}
 SAMPLE = np.arange(0, 11_000, 7)  # 1,572 seeds across the training and test ranges
@@ -44,8 +45,28 @@ def test_compiled_and_pure_python_kernels_give_the_same_floats(name):
     compiled = bl.draw_arrays(config, SAMPLE[:300])
     obstacles = np.zeros_like(compiled[0])
     scalars = np.zeros_like(compiled[1])
-    bl.layout_batch(config.parameters(), bl.uniforms(SAMPLE[:300]), obstacles, scalars)
+    with np.errstate(over="ignore"):
+        bl.layout_batch(config.parameters(), SAMPLE[:300].astype(np.int64), obstacles, scalars)
     assert np.array_equal(compiled[0], obstacles) and np.array_equal(compiled[1], scalars)
+
+
+@pytest.mark.parametrize("name", (*V1_RANDOM, *V2_RANDOM, *MAIN_TRACK))
+def test_a_reset_builds_the_spec_the_checks_pass_unchanged(name):
+    """``generate`` (every reset) builds its spec without the checks; on the sample, every version's layouts pass
+    them (the checked constructor raises otherwise) and give the same spec, field for field."""
+    config = get(name).random
+    obstacles, scalars = bl.draw_arrays(config, SAMPLE)
+    for seed, rows, row_scalars in zip(SAMPLE, obstacles, scalars):
+        checked = bl.spec_from_arrays(config, name, rows, row_scalars)
+        fast = bl.spec_from_arrays(config, name, rows, row_scalars, check=False)
+        assert fast == checked and repr(fast) == repr(checked), seed  # repr: the same types (10.0, not 10)
+    assert bl.generate(config, name, int(SAMPLE[5])) == bl.spec_from_arrays(config, name, obstacles[5], scalars[5])
+
+
+def test_an_unchecked_spec_takes_the_defaults_of_the_fields_left_out():
+    spec = unchecked(ScenarioSpec, name="x", obstacles=())
+    assert spec == ScenarioSpec(name="x", obstacles=())
+    assert spec.perturbations is not unchecked(ScenarioSpec, name="x", obstacles=()).perturbations  # a factory
 
 
 @pytest.mark.parametrize("name", MAIN_TRACK)

@@ -16,12 +16,14 @@ in ``docs/scenario_properties.json`` (:mod:`auvbench.properties`).
 A layout is a pure function of its seed, drawn in microseconds:
 
 * :func:`uniforms` turns ``(seed, draw index)`` into uniform floats with SplitMix64 (Steele, Lea & Flood,
-  OOPSLA 2014), a counter-based mix written here in numpy over uint64 arrays. numpy's own generators cost
-  about 11 µs just to seed, more than the whole layout; this is the one piece written by hand.
+  OOPSLA 2014), a counter-based mix written here elementwise over uint64 (:func:`splitmix_uniform`: numpy
+  arrays, or scalars inside the compiled kernel). numpy's own generators cost about 11 µs just to seed, more
+  than the whole layout; this is the one piece written by hand.
 * :func:`layout_kernel` builds the walls from those floats with a fixed number of draws and no rejection, so
   the same code (compiled by numba when it is there, else plain Python) gives the same floats.
-* :func:`generate` wraps the kernel's arrays in a validated :class:`~auvbench.scenarios.spec.ScenarioSpec`;
-  the batched env reads the arrays directly (:func:`layout_arrays_batch`).
+* :func:`generate` wraps the kernel's arrays in a :class:`~auvbench.scenarios.spec.ScenarioSpec` (unchecked:
+  the tests validate the layouts of a sample of 1,572 seeds of every version);
+  the batched env reads the arrays directly (:func:`draw_arrays`).
 
 Seeds 0-9,999 are for training, 10,000-10,999 the held-out test set (as for v0).
 """
@@ -30,7 +32,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
-from functools import lru_cache
+from functools import cached_property
 
 import numpy as np
 
@@ -42,6 +44,8 @@ from auvbench.scenarios.spec import (
     Perturbations,
     RudderFailure,
     ScenarioSpec,
+    Spec,
+    unchecked,
 )
 
 COLLISION_MARGIN = 0.5  # m, ScenarioSpec's default: collision circle = radius + 0.5 m
@@ -117,7 +121,7 @@ class BarrierLayoutConfig:
             raise ValueError("radius, overlap and jitter leave no room: 2 (radius_min + 0.5) - overlap <= 2 jitter")
 
     # The interface the env, the batched env and the multi-agent view read of any random family.
-    @property
+    @cached_property
     def n_obstacles(self) -> tuple[int, int]:
         """Fewest and most obstacles a layout can hold (the batched env pads to the most)."""
         per_barrier = max_wall_obstacles(self)
@@ -135,6 +139,13 @@ class BarrierLayoutConfig:
     def parameters(self) -> np.ndarray:
         """The config as the kernel's float vector (field order of :data:`_PARAMETER_NAMES`)."""
         return np.asarray([v for name in _PARAMETER_NAMES for v in _flat(getattr(self, name))], dtype=np.float64)
+
+    @cached_property
+    def kernel_parameters(self) -> np.ndarray:
+        """:meth:`parameters`, computed once and read-only: what every kernel call of this config reads."""
+        parameters = self.parameters()
+        parameters.flags.writeable = False
+        return parameters
 
 
 def _flat(value: float | tuple[float, ...] | None) -> tuple[float, ...]:
@@ -186,6 +197,19 @@ def max_wall_obstacles(config: BarrierLayoutConfig) -> int:
 _GOLDEN = np.uint64(0x9E3779B97F4A7C15)
 _MIX_1 = np.uint64(0xBF58476D1CE4E5B9)
 _MIX_2 = np.uint64(0x94D049BB133111EB)
+_ONE, _DRAWS = np.uint64(1), np.uint64(DRAWS_PER_LAYOUT)
+_SHIFT_11, _SHIFT_27, _SHIFT_30, _SHIFT_31 = np.uint64(11), np.uint64(27), np.uint64(30), np.uint64(31)
+
+
+def splitmix_uniform(counter: np.ndarray | np.uint64) -> np.ndarray | float:
+    """SplitMix64's output for ``counter`` (uint64, wrapping) as a uniform float in [0, 1): its 53 high bits
+    times 2^-53. Elementwise, so one definition serves numpy over arrays (:func:`uniforms`) and the compiled
+    kernel over scalars (:func:`layout_batch`)."""
+    z = (counter + _ONE) * _GOLDEN
+    z = (z ^ (z >> _SHIFT_30)) * _MIX_1
+    z = (z ^ (z >> _SHIFT_27)) * _MIX_2
+    z = z ^ (z >> _SHIFT_31)
+    return np.float64(z >> _SHIFT_11) * (1.0 / 9007199254740992.0)
 
 
 def uniforms(seeds: np.ndarray | int, count: int = DRAWS_PER_LAYOUT) -> np.ndarray:
@@ -194,11 +218,7 @@ def uniforms(seeds: np.ndarray | int, count: int = DRAWS_PER_LAYOUT) -> np.ndarr
     seed_array = np.atleast_1d(np.asarray(seeds, dtype=np.uint64))
     counter = seed_array[:, None] * np.uint64(count) + np.arange(count, dtype=np.uint64)[None, :]
     with np.errstate(over="ignore"):
-        z = (counter + np.uint64(1)) * _GOLDEN
-        z = (z ^ (z >> np.uint64(30))) * _MIX_1
-        z = (z ^ (z >> np.uint64(27))) * _MIX_2
-        z = z ^ (z >> np.uint64(31))
-    return (z >> np.uint64(11)).astype(np.float64) * (1.0 / 9007199254740992.0)
+        return splitmix_uniform(counter)
 
 
 def _draw(p: np.ndarray, at: int, u: float) -> float:
@@ -361,17 +381,15 @@ def layout_kernel(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: 
     scalars[8] = count
 
 
-def layout_batch(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: np.ndarray) -> None:
-    """:func:`layout_kernel` for every row of ``u``, ``obstacles`` and ``scalars``."""
-    for i in range(u.shape[0]):
-        layout_kernel(p, u[i], obstacles[i], scalars[i])
-
-
-@lru_cache(maxsize=64)
-def _parameters(config: BarrierLayoutConfig) -> np.ndarray:
-    parameters = config.parameters()
-    parameters.flags.writeable = False  # shared by every call with this config
-    return parameters
+def layout_batch(p: np.ndarray, seeds: np.ndarray, obstacles: np.ndarray, scalars: np.ndarray) -> None:
+    """:func:`layout_kernel` for the layout of every seed of ``seeds`` (int64, >= 0) into the rows of
+    ``obstacles`` and ``scalars``, each from the :func:`uniforms` of its seed."""
+    u = np.empty(DRAWS_PER_LAYOUT)
+    for i in range(seeds.shape[0]):
+        counter = np.uint64(seeds[i]) * _DRAWS
+        for k in range(DRAWS_PER_LAYOUT):
+            u[k] = splitmix_uniform(counter + np.uint64(k))
+        layout_kernel(p, u, obstacles[i], scalars[i])
 
 
 def draw_arrays(config: BarrierLayoutConfig, seeds: np.ndarray | list[int]) -> tuple[np.ndarray, np.ndarray]:
@@ -379,40 +397,51 @@ def draw_arrays(config: BarrierLayoutConfig, seeds: np.ndarray | list[int]) -> t
     seed_array = np.asarray(seeds, dtype=np.int64).reshape(-1)
     if (seed_array < 0).any():
         raise ValueError(f"layout seeds must be >= 0, got {seed_array[seed_array < 0][0]}")
-    u = uniforms(seed_array)
     obstacles = np.zeros((len(seed_array), config.n_obstacles[1], len(OBSTACLE_COLUMNS)))
     scalars = np.zeros((len(seed_array), len(SCALAR_COLUMNS)))
     from auvbench.accel import compiled_layout_batch  # numba, where it is there, compiles the same function
 
-    compiled_layout_batch()(_parameters(config), u, obstacles, scalars)
+    compiled_layout_batch()(config.kernel_parameters, seed_array, obstacles, scalars)
     return obstacles, scalars
 
 
 def spec_from_arrays(
-    config: BarrierLayoutConfig, name: str, obstacles: np.ndarray, scalars: np.ndarray
+    config: BarrierLayoutConfig, name: str, obstacles: np.ndarray, scalars: np.ndarray, check: bool = True
 ) -> ScenarioSpec:
-    """The validated :class:`ScenarioSpec` of one layout's kernel arrays."""
+    """The :class:`ScenarioSpec` of one layout's kernel arrays, validated unless ``check`` is False (then built
+    with :func:`~auvbench.scenarios.spec.unchecked`: the same spec, compared in the tests, where every layout of
+    a sample of seeds across the training and test sets passes the checks)."""
+    make = _checked if check else unchecked
     items = []
     for row in obstacles[: int(scalars[8])].tolist():  # Python floats, as float() of each entry gives
         x, y, radius, moving, ax, ay, bx, by, speed, toward_b = row
+        if not check:
+            motion = None
+            if moving:
+                motion = unchecked(Motion, end_a=(ax, ay), end_b=(bx, by), speed=speed, toward="b" if toward_b else "a")
+            items.append(unchecked(Obstacle, position=(x, y), radius=radius, motion=motion))
+            continue
         motion = Motion((ax, ay), (bx, by), speed, "b" if toward_b else "a") if moving else None
         items.append(Obstacle(position=(x, y), radius=radius, motion=motion))
     failure = None
     if scalars[7] >= 0:
         failure = RudderFailure(step=int(scalars[7]), kind="weakened", factor=config.rudder_failure_factor)
     x_min, x_max, y_min, y_max = config.arena
-    return ScenarioSpec(
+    current = make(Current, speed=float(scalars[5]), direction=float(scalars[6]))
+    return make(
+        ScenarioSpec,
         name=name,
         obstacles=tuple(items),
         start=(float(scalars[0]), float(scalars[1]), float(scalars[2])),
         target=(float(scalars[3]), float(scalars[4])),
         target_radius=config.target_radius,
-        arena=Arena(x_min, x_max, y_min, y_max),
+        arena=make(Arena, x_min=x_min, x_max=x_max, y_min=y_min, y_max=y_max),
         sensor_range=config.sensor_range,
         collision_margin=COLLISION_MARGIN,
         max_episode_steps=config.max_episode_steps,
-        perturbations=Perturbations(
-            current=Current(speed=float(scalars[5]), direction=float(scalars[6])),
+        perturbations=make(
+            Perturbations,
+            current=current,
             range_noise_std=config.range_noise_std,
             bearing_noise_std=config.bearing_noise_std,
             action_delay=config.action_delay,
@@ -421,9 +450,13 @@ def spec_from_arrays(
     )
 
 
+def _checked(cls: type[Spec], **values: object) -> Spec:
+    return cls(**values)
+
+
 def generate(config: BarrierLayoutConfig, name: str, seed: int) -> ScenarioSpec:
     """The layout of ``seed`` (deterministic: the same seed gives the same layout)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"layout seed must be an int >= 0, got {seed!r}")
     obstacles, scalars = draw_arrays(config, [int(seed)])
-    return spec_from_arrays(config, name, obstacles[0], scalars[0])
+    return spec_from_arrays(config, name, obstacles[0], scalars[0], check=False)

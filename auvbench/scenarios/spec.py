@@ -8,10 +8,11 @@ All radii are measured from the obstacle centre: collision ``phi_o + collision_m
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
-from typing import Any
+from dataclasses import MISSING, asdict, dataclass, field, fields
+from typing import Any, TypeVar
 
 Point = tuple[float, float]
+Spec = TypeVar("Spec")
 
 RUDDER_FAILURE_KINDS = ("stuck", "weakened")
 
@@ -312,3 +313,30 @@ class ScenarioSpec:
             if key in data:
                 data[key] = tuple(data[key])
         return cls(**data)
+
+
+def unchecked(cls: type[Spec], **values: Any) -> Spec:
+    """An instance of the frozen dataclass ``cls`` holding ``values`` as given (fields left out take their
+    defaults), without ``__post_init__``'s conversions and checks. Only for a generator's output in the types
+    the checks would give (Python floats, tuples), whose layouts the tests validate seed by seed
+    (:func:`auvbench.scenarios.barrier_layouts.spec_from_arrays`): a reset then pays for no checks."""
+    instance = object.__new__(cls)
+    state = instance.__dict__  # a frozen dataclass forbids setattr, not its __dict__
+    for name, default in _defaults(cls):
+        if name not in values:
+            state[name] = default()
+    state.update(values)
+    return instance
+
+
+_DEFAULTS: dict[type, tuple[tuple[str, Any], ...]] = {}
+
+
+def _defaults(cls: type) -> tuple[tuple[str, Any], ...]:
+    """``(field name, default factory)`` of every field of the dataclass ``cls``, looked up once."""
+    if cls not in _DEFAULTS:
+        _DEFAULTS[cls] = tuple(
+            (f.name, f.default_factory if f.default_factory is not MISSING else (lambda d=f.default: d))
+            for f in fields(cls)
+        )
+    return _DEFAULTS[cls]
