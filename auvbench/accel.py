@@ -37,6 +37,7 @@ from auvbench.dynamics import state as state_module
 from auvbench.dynamics.state import wrap_angle_array
 
 ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
+KERNELS = ("post_step", "move_obstacles", "put_barrier_layouts", "scaled_noise")  # the loops of auvbench.vector_kernels
 
 # The hot-path functions of each model module, callees first.
 _HOT_PATHS: dict[str, tuple[types.ModuleType, tuple[str, ...]]] = {
@@ -203,16 +204,18 @@ def vector_kernel_functions(exact: bool = False) -> dict[str, Callable[..., None
     and different in the last bit of about 0.6% of distances (the batched env, whose vectorised dynamics differ
     from the scalar kernel by about 1e-14 anyway)."""
     from auvbench import exact_hypot, perception, reward, vector_kernels
+    from auvbench.dynamics import models
 
     if not numba_available():
-        return {name: getattr(vector_kernels, name) for name in ("post_step", "move_obstacles")}
+        return {name: getattr(vector_kernels, name) for name in KERNELS}
     import numba
 
-    names = (*vector_kernels.EQUATIONS, "clip", "post_step", "move_obstacles")
+    names = (*vector_kernels.EQUATIONS, "clip", *KERNELS)
     # numba validates a cached function by its own source file only; the loops call equations and read constants
     # of other modules, so every clone is named by a digest of those modules' sources: an edit to any of them
     # compiles afresh.
-    sources = "".join(inspect.getsource(module) for module in (vector_kernels, perception, reward, exact_hypot))
+    modules = (vector_kernels, perception, reward, exact_hypot, models)
+    sources = "".join(inspect.getsource(module) for module in modules)
     digest = hashlib.sha1(sources.encode()).hexdigest()[:12] + ("_exact" if exact else "")
     module_globals = dict(vars(vector_kernels))
     if exact:
@@ -220,7 +223,7 @@ def vector_kernel_functions(exact: bool = False) -> dict[str, Callable[..., None
     for name in names:
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}")
         module_globals[name] = numba.njit(cache=True)(clone)
-    return {name: module_globals[name] for name in ("post_step", "move_obstacles")}
+    return {name: module_globals[name] for name in KERNELS}
 
 
 def _compiled_hypot(digest: str) -> Callable[[float, float], float]:

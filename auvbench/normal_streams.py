@@ -39,6 +39,20 @@ class NormalStreams:
     def take(self, rows: np.ndarray, counts: np.ndarray) -> np.ndarray:
         """The next ``counts[r]`` normals of each row ``rows[r]``, as a ``(len(rows), max(counts))`` array, zero
         after each row's count. A row may appear once. Blocks grow when a row asks for more than one holds."""
+        counts = np.asarray(counts, dtype=np.int64)
+        buffer, start = self.reserve(rows, counts)
+        rows = np.asarray(rows, dtype=np.int64)
+        width = int(counts.max()) if counts.size else 0
+        columns = np.arange(width)
+        index = np.minimum(start[:, None] + columns, self.block - 1) + (rows * self.block)[:, None]
+        values = buffer.reshape(-1)[index]
+        values[columns >= counts[:, None]] = 0.0
+        return values
+
+    def reserve(self, rows: np.ndarray, counts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Hand out the next ``counts[r]`` normals of each row ``rows[r]`` without copying them: returns the
+        ``(n, block)`` buffer and where each row's values start in it (``buffer[rows[r], start[r]:][:counts[r]]``,
+        valid until the next call). A row may appear once."""
         rows = np.asarray(rows, dtype=np.int64)
         counts = np.asarray(counts, dtype=np.int64)
         width = int(counts.max()) if counts.size else 0
@@ -48,13 +62,9 @@ class NormalStreams:
             self._buffer = np.zeros((len(self._generators), self.block))
         for row in rows[self._cursor[rows] + counts > self.block]:
             self._refill(int(row))
-        columns = np.arange(width)
         start = self._cursor[rows]
-        index = np.minimum(start[:, None] + columns, self.block - 1) + (rows * self.block)[:, None]
-        values = self._buffer.reshape(-1)[index]
-        values[columns >= counts[:, None]] = 0.0
         self._cursor[rows] = start + counts
-        return values
+        return self._buffer, start
 
     def release(self, row: int) -> None:
         """Put row ``row``'s generator where the normals taken so far leave it, and drop the values drawn ahead."""
@@ -89,5 +99,5 @@ class NormalStreams:
         generator = self._generators[row]
         self._state_at[row] = generator.bit_generator.state
         self._position_of_state[row] = kept
-        self._buffer[row, kept:] = generator.standard_normal(self.block - kept)
+        generator.standard_normal(out=self._buffer[row, kept:])  # the values of standard_normal(block - kept)
         self._cursor[row] = 0

@@ -178,10 +178,6 @@ class AUVVectorEnv(VectorEnv):
         # Every per-layout constant lives in one float table and one bool table (a reset is one row copy each);
         # self._static holds named views of their columns.
         row = self._row(first)
-        # The fields every barrier layout of this scenario shares, taken once from the first layout's row.
-        self._shared_fields = {
-            name: row[name] for name in ("target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range")
-        }
         self._float_fields = [name for name in _STATIC_FIELDS if row[name].dtype != bool]
         self._bool_fields = [name for name in _STATIC_FIELDS if row[name].dtype == bool]
         self._float_table = np.zeros((n, sum(row[name].size for name in self._float_fields)))
@@ -216,6 +212,12 @@ class AUVVectorEnv(VectorEnv):
         self._blind = getattr(kind, "blind", False)
         kernels = vector_kernel_functions()
         self._post_step, self._move_kernel = kernels["post_step"], kernels["move_obstacles"]
+        self._put_barriers, self._scaled_noise = kernels["put_barrier_layouts"], kernels["scaled_noise"]
+        self._zeros = np.zeros(n)  # the bearing std of sonar rays
+        if self._draws_barriers:  # the fields every barrier layout of this scenario shares, from the first's row
+            for name in ("target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range", "range_std",
+                         "bearing_std"):  # fmt: skip
+                self._static[name][:] = row[name]
         # The kernel writes the et/oracle observation; a sonar observation takes only its header (Eq. 4) from it.
         self._sonar_header = np.zeros((n, 4), dtype=np.float32) if isinstance(kind, SonarObservation) else None
         self._noise_table = np.zeros((n, k, 2))
@@ -318,44 +320,18 @@ class AUVVectorEnv(VectorEnv):
 
     def _put_barrier_layouts(self, indices: np.ndarray) -> None:
         """Draw the barrier layouts of ``indices`` in one compiled call and write their tables directly, with
-        the floats :func:`_layout_arrays` gives for their specs (no spec is built; a test compares both)."""
-        config = self.scenario.random
-        obstacles, scalars = draw_arrays(config, self.layout_seed[indices])
+        the floats :func:`_layout_arrays` gives for their specs (no spec is built; a test compares both). The
+        fields every layout of the scenario shares were written once, at construction."""
+        obstacles, scalars = draw_arrays(self.scenario.random, self.layout_seed[indices])
         s = self._static
         first = self.template.layout
-        mask = np.arange(self.slots)[None, :] < scalars[:, 8:9]
-        moving = mask & (obstacles[..., 3] == 1.0)
-        radius = obstacles[..., 2]
-        end_a, end_b = obstacles[..., 4:6], obstacles[..., 6:8]
-        length = np.where(moving, np.hypot(end_b[..., 0] - end_a[..., 0], end_b[..., 1] - end_a[..., 1]), 1.0)
-        speed = np.where(moving, obstacles[..., 8], 0.0)
-        s["mask"][indices] = mask
-        s["radius"][indices] = np.where(mask, radius, 1.0)
-        s["collision_radius"][indices] = np.where(mask, radius + first.collision_margin, -1.0)
-        s["unsafe_radius"][indices] = np.where(mask, radius + first.unsafe_margin, -1.0)
-        s["moving"][indices] = moving
-        s["end_a"][indices] = np.where(moving[..., None], end_a, 0.0)
-        s["unit"][indices] = np.where(moving[..., None], (end_b - end_a) / length[..., None], 0.0)
-        s["length"][indices] = length
-        s["speed"][indices] = speed
-        s["target"][indices] = scalars[:, 3:5]
-        failed = scalars[:, 7] >= 0.0
-        s["failure_step"][indices] = np.where(failed, scalars[:, 7], np.inf)
-        s["failure_stuck"][indices] = False
-        s["failure_factor"][indices] = np.where(failed, config.rudder_failure_factor, 1.0)
-        for name, value in self._shared_fields.items():
-            s[name][indices] = value
-        s["range_std"][indices] = first.perturbations.range_noise_std
-        s["bearing_std"][indices] = first.perturbations.bearing_noise_std
-        scale = np.where(moving, np.where(obstacles[..., 9] == 1.0, 1.0, -1.0) * speed / length, 0.0)
-        self.obstacle_velocities[indices] = (end_b - end_a) * scale[..., None]
-        self.obstacle_positions[indices] = np.where(mask[..., None], obstacles[..., 0:2], _FAR)
-        cos, sin, initial_state = math.cos, math.sin, self.model.initial_state
-        for row, i in enumerate(indices):  # math's cos and sin, as Current.velocity and initial_state use
-            current_speed, direction = float(scalars[row, 5]), float(scalars[row, 6])
-            current = (current_speed * cos(direction), current_speed * sin(direction))
-            s["current"][i] = current
-            self.vehicle[i] = initial_state(scalars[row, 0], scalars[row, 1], scalars[row, 2], current_xy=current)
+        self._put_barriers(
+            indices, obstacles, scalars, first.collision_margin, first.unsafe_margin,
+            self.scenario.random.rudder_failure_factor, self.model.cruise_speed, _FAR,
+            s["mask"], s["radius"], s["collision_radius"], s["unsafe_radius"], s["moving"], s["end_a"], s["unit"],
+            s["length"], s["speed"], s["target"], s["failure_step"], s["failure_stuck"], s["failure_factor"],
+            s["current"], self.vehicle, self.obstacle_positions, self.obstacle_velocities,
+        )  # fmt: skip
 
     # Step --------------------------------------------------------------------------------------------------
 
@@ -407,10 +383,8 @@ class AUVVectorEnv(VectorEnv):
         noisy = rows[(s["range_std"][rows] > 0.0) | (s["bearing_std"][rows] > 0.0)]
         sonar = self._sonar_header is not None
         if noisy.size and not sonar:  # the sonar draws its noise per ray, not per obstacle
-            range_noise, bearing_noise = self._sensor_noise(noisy, s["mask"][noisy].sum(axis=1))
-            width = range_noise.shape[1]
-            noise[noisy, :width, 0] = range_noise
-            noise[noisy, :width, 1] = bearing_noise
+            drawn = self._sensor_noise(noisy, s["mask"][noisy].sum(axis=1))
+            noise[noisy, : drawn.shape[1]] = drawn
             range_on[noisy] = s["range_std"][noisy] > 0.0
             bearing_on[noisy] = s["bearing_std"][noisy] > 0.0
         oracle = isinstance(self.observation_type, OracleObservation)
@@ -493,34 +467,20 @@ class AUVVectorEnv(VectorEnv):
 
     # Observation -------------------------------------------------------------------------------------------
 
-    def _sensor_noise(
-        self, rows: np.ndarray, items: np.ndarray, with_bearing: bool = True
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Range and bearing noise (m, rad) of the sub-envs ``rows``, for ``items[r]`` measured items each, as two
-        ``(len(rows), max(items))`` arrays (zero past a row's items and where a std is zero).
+    def _sensor_noise(self, rows: np.ndarray, items: np.ndarray, with_bearing: bool = True) -> np.ndarray:
+        """Range and bearing noise (m, rad) of the sub-envs ``rows``, for ``items[r]`` measured items each, as one
+        ``(len(rows), max(items), 2)`` array (zero past a row's items and where a std is zero).
 
-        Drawn in the single env's order: per item its range, then its bearing, each only if its std is positive
-        (``bearing_std * z`` is added to the bearing, ``range_std * z`` to the range, as
-        ``EventTriggeredObservation.observe`` does)."""
+        Drawn in the single env's order by :func:`auvbench.vector_kernels.scaled_noise`: per item its range, then
+        its bearing, each only if its std is positive (``bearing_std * z`` is added to the bearing,
+        ``range_std * z`` to the range, as ``EventTriggeredObservation.observe`` does)."""
         s = self._static
-        range_std = s["range_std"][rows]
-        bearing_std = s["bearing_std"][rows] if with_bearing else np.zeros(len(rows))
-        range_on, bearing_on = range_std > 0.0, bearing_std > 0.0
-        per_item = range_on.astype(np.int64) + bearing_on
-        z = self._normals.take(rows, items * per_item)
-        item = np.arange(int(items.max()) if items.size else 0)
-        if z.shape[1] == 0:
-            return np.zeros((len(rows), item.size)), np.zeros((len(rows), item.size))
-        range_index = np.minimum(item * per_item[:, None], z.shape[1] - 1)
-        bearing_index = np.minimum(item * per_item[:, None] + range_on[:, None], z.shape[1] - 1)
-        measured = item < items[:, None]
-        range_noise = np.where(
-            measured & range_on[:, None], range_std[:, None] * np.take_along_axis(z, range_index, axis=1), 0.0
-        )
-        bearing_noise = np.where(
-            measured & bearing_on[:, None], bearing_std[:, None] * np.take_along_axis(z, bearing_index, axis=1), 0.0
-        )
-        return range_noise, bearing_noise
+        bearing_std = s["bearing_std"] if with_bearing else self._zeros
+        per_item = (s["range_std"][rows] > 0.0).astype(np.int64) + (bearing_std[rows] > 0.0)
+        normals, start = self._normals.reserve(rows, items * per_item)
+        noise = np.empty((len(rows), int(items.max()) if items.size else 0, 2))
+        self._scaled_noise(rows, start, items, s["range_std"], bearing_std, normals, noise)
+        return noise
 
     def _sonar(self, rows: np.ndarray | slice) -> np.ndarray:
         """``SonarObservation.observe`` over the batch: rays x obstacles, nearest surface hit per ray."""
@@ -545,7 +505,7 @@ class AUVVectorEnv(VectorEnv):
         if local.size:
             noisy = indices[local]
             rays = np.full(len(noisy), len(self._sonar_angles))
-            range_noise, _ = self._sensor_noise(noisy, rays, with_bearing=False)
+            range_noise = self._sensor_noise(noisy, rays, with_bearing=False)[..., 0]
             hit[local] = np.minimum(sensor_range[local], np.maximum(0.0, hit[local] + range_noise))
         return hit / sensor_range
 

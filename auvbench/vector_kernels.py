@@ -20,6 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from auvbench.dynamics.models import cruise_state
 from auvbench.exact_hypot import hypot
 from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
     REACH_MARGIN,
@@ -34,6 +35,7 @@ from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
 from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, target_reward
 
 EQUATIONS = (
+    "cruise_state",
     "wrap_angle",
     "desired_heading",
     "triggered_distance",
@@ -45,8 +47,9 @@ EQUATIONS = (
     "obstacle_reward",
     "progress_reward",
 )
-"""The equation functions of :mod:`auvbench.perception` and :mod:`auvbench.reward` the loops call: numba compiles
-them with the loops (:func:`auvbench.accel.vector_kernel_functions`), so each equation has one definition."""
+"""The equation functions of :mod:`auvbench.perception`, :mod:`auvbench.reward` and the vehicle models' initial state
+(:func:`auvbench.dynamics.models.cruise_state`) the loops call: numba compiles them with the loops
+(:func:`auvbench.accel.vector_kernel_functions`), so each equation has one definition."""
 
 _PI = math.pi
 
@@ -279,6 +282,106 @@ def move_obstacles(
             velocities[i, j, 1] = vy
             positions[i, j, 0] = px + vx * dt
             positions[i, j, 1] = py + vy * dt
+
+
+def scaled_noise(
+    rows: np.ndarray,  # (R,) the sub-envs whose noise is drawn
+    start: np.ndarray,  # (R,) where each row's normals start in ``normals`` (NormalStreams.reserve)
+    items: np.ndarray,  # (R,) measured items per row (obstacles, or sonar rays)
+    range_std: np.ndarray,  # (N,) m
+    bearing_std: np.ndarray,  # (N,) rad; zero for no bearing noise
+    normals: np.ndarray,  # (N, block) standard normals
+    out: np.ndarray,  # (R, >= max items, 2) out: range and bearing noise of item j of row r (zero past its items)
+) -> None:
+    """Sensor noise in the single env's order (``observations.measured_obstacles``): per item its range, then its
+    bearing, each a standard normal times its std, drawn only where the std is positive."""
+    for r in range(rows.shape[0]):
+        i = rows[r]
+        position = start[r]
+        for j in range(out.shape[1]):
+            range_noise = 0.0
+            bearing_noise = 0.0
+            if j < items[r]:
+                if range_std[i] > 0.0:
+                    range_noise = range_std[i] * normals[i, position]
+                    position += 1
+                if bearing_std[i] > 0.0:
+                    bearing_noise = bearing_std[i] * normals[i, position]
+                    position += 1
+            out[r, j, 0] = range_noise
+            out[r, j, 1] = bearing_noise
+
+
+def put_barrier_layouts(
+    indices: np.ndarray,  # (R,) the sub-envs reset
+    obstacles: np.ndarray,  # (R, K, 10) barrier_layouts.OBSTACLE_COLUMNS, from barrier_layouts.draw_arrays
+    scalars: np.ndarray,  # (R, 9) barrier_layouts.SCALAR_COLUMNS
+    collision_margin: float,  # m
+    unsafe_margin: float,  # m
+    rudder_failure_factor: float,
+    cruise_speed: float,  # m/s
+    far: float,  # the position of an empty slot, m
+    mask: np.ndarray,  # (N, K) out, and every array below: the batched env's per-layout fields
+    radius: np.ndarray,
+    collision_radius: np.ndarray,
+    unsafe_radius: np.ndarray,
+    moving: np.ndarray,
+    end_a: np.ndarray,
+    unit: np.ndarray,
+    length: np.ndarray,
+    speed: np.ndarray,
+    target: np.ndarray,
+    failure_step: np.ndarray,
+    failure_stuck: np.ndarray,
+    failure_factor: np.ndarray,
+    current: np.ndarray,
+    vehicle: np.ndarray,  # (N, 7) out: the initial state (models.cruise_state)
+    positions: np.ndarray,  # (N, K, 2) out
+    velocities: np.ndarray,  # (N, K, 2) out: world.initial_obstacle_velocity
+) -> None:
+    """The per-layout fields of the sub-envs ``indices`` from their barrier layouts' kernel arrays, with the
+    floats the batched env's table rows of those layouts' specs hold (``vector_env._layout_arrays``; tested)."""
+    n_slots = mask.shape[1]
+    for row in range(indices.shape[0]):
+        i = indices[row]
+        count = int(scalars[row, 8])
+        for j in range(n_slots):
+            real = j < count
+            is_moving = real and obstacles[row, j, 3] == 1.0
+            r = obstacles[row, j, 2]
+            ax, ay = obstacles[row, j, 4], obstacles[row, j, 5]
+            dx, dy = obstacles[row, j, 6] - ax, obstacles[row, j, 7] - ay
+            segment = np.hypot(dx, dy) if is_moving else 1.0  # the C library's hypot, compiled or not
+            mask[i, j] = real
+            radius[i, j] = r if real else 1.0
+            collision_radius[i, j] = r + collision_margin if real else -1.0
+            unsafe_radius[i, j] = r + unsafe_margin if real else -1.0
+            moving[i, j] = is_moving
+            end_a[i, j, 0] = ax if is_moving else 0.0
+            end_a[i, j, 1] = ay if is_moving else 0.0
+            unit[i, j, 0] = dx / segment if is_moving else 0.0
+            unit[i, j, 1] = dy / segment if is_moving else 0.0
+            length[i, j] = segment
+            speed[i, j] = obstacles[row, j, 8] if is_moving else 0.0
+            sign = 1.0 if obstacles[row, j, 9] == 1.0 else -1.0  # toward end b, else toward end a
+            scale = sign * obstacles[row, j, 8] / segment if is_moving else 0.0
+            velocities[i, j, 0] = dx * scale if is_moving else 0.0
+            velocities[i, j, 1] = dy * scale if is_moving else 0.0
+            positions[i, j, 0] = obstacles[row, j, 0] if real else far
+            positions[i, j, 1] = obstacles[row, j, 1] if real else far
+        target[i, 0] = scalars[row, 3]
+        target[i, 1] = scalars[row, 4]
+        failed = scalars[row, 7] >= 0.0
+        failure_step[i] = scalars[row, 7] if failed else np.inf
+        failure_stuck[i] = False
+        failure_factor[i] = rudder_failure_factor if failed else 1.0
+        current_x = scalars[row, 5] * math.cos(scalars[row, 6])  # spec.Current.velocity
+        current_y = scalars[row, 5] * math.sin(scalars[row, 6])
+        current[i, 0] = current_x
+        current[i, 1] = current_y
+        state = cruise_state(scalars[row, 0], scalars[row, 1], scalars[row, 2], current_x, current_y, cruise_speed)
+        for c in range(7):
+            vehicle[i, c] = state[c]
 
 
 # remus100 RK4 over the batch, shaped for SIMD ------------------------------------------------------------------

@@ -11,6 +11,7 @@ from mirror_layout import mirror_scenario
 
 import auvbench
 from auvbench import vector_env, vector_kernels
+from auvbench.accel import KERNELS
 from auvbench.env import AUVEnv
 from auvbench.evaluate.rollout import run_episode
 from auvbench.scenarios import Arena, Obstacle, Scenario, ScenarioSpec, get, names
@@ -24,7 +25,7 @@ TOLERANCE = 1e-9
 def post_step_path(request, monkeypatch):
     """Run a test through the compiled loops and through the same functions as plain Python (no numba)."""
     if request.param == "python":
-        python_kernels = {name: getattr(vector_kernels, name) for name in ("post_step", "move_obstacles")}
+        python_kernels = {name: getattr(vector_kernels, name) for name in KERNELS}
         monkeypatch.setattr(vector_env, "vector_kernel_functions", lambda: python_kernels)
     elif not auvbench.accel.numba_available():
         pytest.skip("numba not available")
@@ -210,10 +211,13 @@ def test_rollout_batch_equals_single_env_episodes():
             np.testing.assert_array_equal(getattr(record, field), getattr(expected, field))
 
 
-@pytest.mark.parametrize("name", ["RandomStatic-v1", "RandomDynamicHard-v1"])
+@pytest.mark.parametrize(
+    "name", ["RandomStatic-v1", "RandomDynamicHard-v1", "RandomDynamic-v3", "RandomDynamicHard-v3"]
+)
 def test_barrier_layouts_drawn_into_the_tables_equal_the_spec_path(name):
-    """The batched env writes v1 layouts straight from the layout kernel; the tables, the observations and
-    every step's rewards equal those of the path through each layout's ScenarioSpec, bit for bit."""
+    """The batched env writes barrier layouts straight from the layout kernel (``put_barrier_layouts``); the
+    tables, the observations and every step's rewards equal those of the path through each layout's
+    ScenarioSpec, bit for bit (movers, currents and rudder failures included)."""
     direct, through_specs = AUVVectorEnv(48, name), AUVVectorEnv(48, name)
     assert direct._draws_barriers
     through_specs._draws_barriers = False

@@ -16,6 +16,19 @@ from auvbench.dynamics.state import VehicleState
 ModelParams = Remus100Params | NomotoParams
 
 
+def cruise_state(
+    x: float, y: float, psi: float, current_x: float, current_y: float, cruise_speed: float
+) -> tuple[float, float, float, float, float, float, float]:
+    """``(x, y, psi, u, v, r, delta)`` of a vehicle cruising straight ahead at (x, y, psi) through a world-frame
+    current (m/s) it moves with: surge ``cruise_speed`` plus the current's body-frame parts, r = delta = 0
+    (:meth:`VehicleModel.initial_state`; plain floats, so the batched env's compiled reset calls it too)."""
+    cos_psi = math.cos(psi)
+    sin_psi = math.sin(psi)
+    u_c = current_x * cos_psi + current_y * sin_psi
+    v_c = -current_x * sin_psi + current_y * cos_psi
+    return (x, y, psi, cruise_speed + u_c, v_c, 0.0, 0.0)
+
+
 @dataclass(frozen=True)
 class VehicleModel:
     """A dynamics model with its parameters bound; every model has this interface."""
@@ -43,11 +56,9 @@ class VehicleModel:
         With a current the vehicle starts moving with the water (v_r = 0), so no transient is
         started by the start itself; pass ``current_xy=(0, 0)`` to start at rest over ground in sway.
         """
-        cos_psi = math.cos(psi)
-        sin_psi = math.sin(psi)
-        u_c = current_xy[0] * cos_psi + current_xy[1] * sin_psi
-        v_c = -current_xy[0] * sin_psi + current_xy[1] * cos_psi
-        return VehicleState(float(x), float(y), float(psi), self.params.cruise_speed + u_c, v_c, 0.0, 0.0)
+        return VehicleState._make(
+            cruise_state(float(x), float(y), float(psi), current_xy[0], current_xy[1], self.params.cruise_speed)
+        )
 
     def step(
         self,
