@@ -177,7 +177,7 @@ def _evaluation_row(quick: bool) -> str:
 
 
 def _layout_rows(quick: bool) -> list[str]:
-    """Target 3: drawing one main-track layout (a validated spec, no cache), median and 99th percentile."""
+    """Target 3: drawing one main-track layout (its spec as a reset builds it, no cache), median and 99th percentile."""
     seeds = range(20_000, 20_000 + (200 if quick else 2_000))
     rows = []
     for env_id in wl.MAIN_ENVS:

@@ -159,7 +159,7 @@ def agent_evaluation(path: str, env_id: str, seeds: range) -> Workload:
 
 
 def layout_draws(env_id: str, seeds: range) -> list[float]:
-    """Seconds to draw each layout of ``seeds`` as a validated :class:`ScenarioSpec` (what ``env.reset`` does;
+    """Seconds to draw each layout of ``seeds`` as its :class:`ScenarioSpec` (what ``env.reset`` does;
     v1 layouts have no cache, so every draw is cold)."""
     import time
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 
@@ -12,7 +13,7 @@ import pytest
 import auvbench  # noqa: F401 - registers the ids
 from auvbench.blind import ROUTES, follow, select_route
 from auvbench.properties import LIMITS, controller_episodes, straight_collisions
-from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, VERSION_HISTORY, get, names
+from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, VERSION_HISTORY, Scenario, get, names
 from auvbench.scenarios import barrier_layouts as bl
 from auvbench.scenarios.registry import MAIN_TRACK, V1_RANDOM, V2_RANDOM
 from auvbench.scenarios.spec import ScenarioSpec, unchecked
@@ -61,6 +62,17 @@ def test_a_reset_builds_the_spec_the_checks_pass_unchanged(name):
         fast = bl.spec_from_arrays(config, name, rows, row_scalars, check=False)
         assert fast == checked and repr(fast) == repr(checked), seed  # repr: the same types (10.0, not 10)
     assert bl.generate(config, name, int(SAMPLE[5])) == bl.spec_from_arrays(config, name, obstacles[5], scalars[5])
+
+
+def test_only_the_registered_families_skip_the_checks(monkeypatch):
+    """A reset of a registered id builds its spec unchecked; a family of the user's own is checked."""
+    calls = []
+    original = bl.spec_from_arrays
+    monkeypatch.setattr(bl, "spec_from_arrays", lambda *a, check=True: calls.append(check) or original(*a, check=check))
+    registered = get("RandomStatic-v3")
+    registered.layout(5)
+    Scenario("Own", 0, "a user's family", random=dataclasses.replace(registered.random, sensor_range=20.0)).layout(5)
+    assert calls == [False, True]
 
 
 def test_an_unchecked_spec_takes_the_defaults_of_the_fields_left_out():

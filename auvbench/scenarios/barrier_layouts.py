@@ -21,8 +21,8 @@ A layout is a pure function of its seed, drawn in microseconds:
   than the whole layout; this is the one piece written by hand.
 * :func:`layout_kernel` builds the walls from those floats with a fixed number of draws and no rejection, so
   the same code (compiled by numba when it is there, else plain Python) gives the same floats.
-* :func:`generate` wraps the kernel's arrays in a :class:`~auvbench.scenarios.spec.ScenarioSpec` (unchecked:
-  the tests validate the layouts of a sample of 1,572 seeds of every version);
+* :func:`generate` wraps the kernel's arrays in a :class:`~auvbench.scenarios.spec.ScenarioSpec` (unchecked
+  for the registered families, whose layouts the tests validate on a sample of 1,572 seeds of every version);
   the batched env reads the arrays directly (:func:`draw_arrays`).
 
 Seeds 0-9,999 are for training, 10,000-10,999 the held-out test set (as for v0).
@@ -454,9 +454,10 @@ def _checked(cls: type[Spec], **values: object) -> Spec:
     return cls(**values)
 
 
-def generate(config: BarrierLayoutConfig, name: str, seed: int) -> ScenarioSpec:
-    """The layout of ``seed`` (deterministic: the same seed gives the same layout)."""
+def generate(config: BarrierLayoutConfig, name: str, seed: int, check: bool = True) -> ScenarioSpec:
+    """The layout of ``seed`` (deterministic: the same seed gives the same layout); ``check``: see
+    :func:`spec_from_arrays` (the registry passes False for the families the tests check)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"layout seed must be an int >= 0, got {seed!r}")
     obstacles, scalars = draw_arrays(config, [int(seed)])
-    return spec_from_arrays(config, name, obstacles[0], scalars[0], check=False)
+    return spec_from_arrays(config, name, obstacles[0], scalars[0], check=check)

@@ -1,4 +1,5 @@
-"""Scenario specifications: frozen, JSON-serialisable dataclasses validated at construction (SPEC §5).
+"""Scenario specifications: frozen, JSON-serialisable dataclasses validated at construction (SPEC §5); a layout
+generator's output alone may skip the checks (:func:`unchecked`), its layouts checked by the tests instead.
 
 Every error names the field and the bad value, e.g. ``obstacle 2: radius must be > 0, got -1.0``.
 All radii are measured from the obstacle centre: collision ``phi_o + collision_margin``, unsafe
