@@ -66,7 +66,7 @@ def layout_step(
 ) -> LayoutStep:
     """The step of ``layout`` for a model, a reward and ``slots`` observation slots, its state taken from
     ``world`` (just reset). ``previous``: this env's step of an earlier layout, whose entry point (its argument
-    types are always these) and reward coefficients are taken over."""
+    types are always these) and one-row arrays are taken over."""
     obstacles = layout.obstacles
     k = len(obstacles)
     radii = [o.radius for o in obstacles]
@@ -101,7 +101,7 @@ def layout_step(
         collision_radius=circles[1],
         unsafe_radius=circles[2],
         noise=noise,
-        coefficients=shared.coefficients if previous is not None else np.asarray(coefficient_vector(reward)),
+        coefficients=np.asarray(coefficient_vector(reward)),
         charge_once=reward.unsafe_penalty_mode == "once",
         in_unsafe=in_unsafe,
         min_distances=min_distances,
@@ -140,7 +140,7 @@ def layout_step(
 
 def _row_arrays(slots: int) -> StepArrays:
     """:class:`StepArrays` for a batch of one, with the arrays that do not depend on the number of obstacles
-    (the others are empty placeholders, replaced per layout); the reward coefficients are set by the caller."""
+    (the others, and the reward coefficients, are placeholders replaced per layout)."""
     no_obstacles = np.zeros((1, 0))
     return StepArrays(
         rows=np.zeros(1, dtype=np.int64),

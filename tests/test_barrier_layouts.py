@@ -16,7 +16,7 @@ from auvbench.properties import LIMITS, controller_episodes, straight_collisions
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, VERSION_HISTORY, Scenario, get, names
 from auvbench.scenarios import barrier_layouts as bl
 from auvbench.scenarios.registry import MAIN_TRACK, V1_RANDOM, V2_RANDOM
-from auvbench.scenarios.spec import ScenarioSpec, unchecked
+from auvbench.scenarios.spec import Obstacle, ScenarioSpec, unchecked
 
 CONFIGS = {name: get(name).random for name in MAIN_TRACK}
 SAMPLE = np.arange(0, 11_000, 7)  # 1,572 seeds across the training and test ranges
@@ -75,10 +75,22 @@ def test_only_the_registered_families_skip_the_checks(monkeypatch):
     assert calls == [False, True]
 
 
+def test_a_copy_of_a_registered_scenario_is_checked():
+    """Trust goes with the registered Scenario object, not its family: a user's Scenario on a registered family
+    keeps the name check (and every other)."""
+    family = get("RandomStatic-v3").random
+    with pytest.raises(ValueError, match="name must be a non-empty string"):
+        Scenario("", 0, "a user's scenario on a registered family", random=family).layout(5)
+
+
 def test_an_unchecked_spec_takes_the_defaults_of_the_fields_left_out():
     spec = unchecked(ScenarioSpec, name="x", obstacles=())
     assert spec == ScenarioSpec(name="x", obstacles=())
     assert spec.perturbations is not unchecked(ScenarioSpec, name="x", obstacles=()).perturbations  # a factory
+    with pytest.raises(TypeError, match="field obstacles has no default"):
+        unchecked(ScenarioSpec, name="x")
+    with pytest.raises(TypeError, match="no field named typo"):
+        unchecked(Obstacle, position=(0.0, 0.0), radius=1.0, typo=3)
 
 
 @pytest.mark.parametrize("name", MAIN_TRACK)

@@ -138,3 +138,18 @@ def test_a_copy_taken_mid_episode_steps_on_like_the_original(copy_env):
         a, b = env.step(action), twin.step(action)
         assert a[0].tobytes() == b[0].tobytes() and a[1:4] == b[1:4], t
         assert_same_info(a[4], b[4], f"step {t}")
+
+
+def test_a_new_layout_takes_the_reward_config_the_env_holds_then():
+    """The step arrays a new layout takes over from the last one do not keep its reward coefficients: after
+    ``env.reward_config`` is replaced, the next layout's fused step pays what the reference terms give."""
+    import dataclasses
+
+    from auvbench.reward import reward_terms
+
+    env = AUVEnv("RandomStatic-v3")
+    env.reset(seed=1)
+    env.reward_config = dataclasses.replace(env.reward_config, k_t=10 * env.reward_config.k_t)
+    env.reset(seed=2)
+    _, _, _, _, info = env.step(np.array([0.3], dtype=np.float32))
+    assert info["reward_terms"] == reward_terms(env.reward_config, env.world)

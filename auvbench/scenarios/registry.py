@@ -57,8 +57,8 @@ class Scenario:
         """The layout of an episode; fixed scenarios ignore the seed."""
         if self.fixed is not None:
             return self.fixed
-        if isinstance(self.random, BarrierLayoutConfig):  # the registered families' layouts are checked by the tests
-            return barrier_layouts.generate(self.random, self.name, seed, check=id(self.random) not in _TESTED_FAMILIES)
+        if isinstance(self.random, BarrierLayoutConfig):  # the registered scenarios' layouts are checked by the tests
+            return barrier_layouts.generate(self.random, self.name, seed, check=id(self) not in _TESTED_SCENARIOS)
         assert self.random is not None
         return random_layouts.generate(self.random, self.name, seed)
 
@@ -212,10 +212,10 @@ def _v3(v2: Scenario) -> Scenario:
 _SCENARIOS = _SCENARIOS + tuple(_v3(s) for s in _SCENARIOS if s.version == 2)
 
 _BY_VERSIONED_NAME = {s.versioned_name: s for s in _SCENARIOS}
-# The barrier families whose layouts the tests check on a sample of seeds (tests/test_barrier_layouts.py), by
-# identity (hashing a config costs more than skipping the checks saves): a reset skips re-running the checks for
-# them; any other family, a user's own included, gets a checked spec.
-_TESTED_FAMILIES = frozenset(id(s.random) for s in _SCENARIOS if isinstance(s.random, BarrierLayoutConfig))
+# The registered barrier scenarios, whose layouts the tests check on a sample of seeds
+# (tests/test_barrier_layouts.py), by identity (hashing costs more than skipping the checks saves): their resets
+# skip re-running the checks; any other Scenario, a user's own or a copy included, gets a checked spec.
+_TESTED_SCENARIOS = frozenset(id(s) for s in _SCENARIOS if isinstance(s.random, BarrierLayoutConfig))
 _LATEST = {s.name: s for s in sorted(_SCENARIOS, key=lambda s: s.version)}
 
 _V1_WHY = (

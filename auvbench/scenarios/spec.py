@@ -323,9 +323,17 @@ def unchecked(cls: type[Spec], **values: Any) -> Spec:
     (:func:`auvbench.scenarios.barrier_layouts.spec_from_arrays`): a reset then pays for no checks."""
     instance = object.__new__(cls)
     state = instance.__dict__  # a frozen dataclass forbids setattr, not its __dict__
+    given = 0
     for name, default in _defaults(cls):
-        if name not in values:
+        if name in values:
+            given += 1
+        elif default is None:
+            raise TypeError(f"unchecked {cls.__name__}: field {name} has no default and was not given")
+        else:
             state[name] = default()
+    if given != len(values):
+        unknown = sorted(set(values) - {name for name, _ in _defaults(cls)})
+        raise TypeError(f"unchecked {cls.__name__}: no field named {', '.join(unknown)}")
     state.update(values)
     return instance
 
@@ -334,10 +342,17 @@ _DEFAULTS: dict[type, tuple[tuple[str, Any], ...]] = {}
 
 
 def _defaults(cls: type) -> tuple[tuple[str, Any], ...]:
-    """``(field name, default factory)`` of every field of the dataclass ``cls``, looked up once."""
+    """``(field name, default factory or None)`` of every field of the dataclass ``cls``, looked up once."""
     if cls not in _DEFAULTS:
         _DEFAULTS[cls] = tuple(
-            (f.name, f.default_factory if f.default_factory is not MISSING else (lambda d=f.default: d))
+            (
+                f.name,
+                f.default_factory
+                if f.default_factory is not MISSING
+                else None
+                if f.default is MISSING
+                else (lambda d=f.default: d),
+            )
             for f in fields(cls)
         )
     return _DEFAULTS[cls]
