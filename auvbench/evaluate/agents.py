@@ -6,14 +6,15 @@ submitted result and its verification are computed the same way.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 
 from auvbench.evaluate.loading import load_agent
-from auvbench.evaluate.result import AgentInfo, build_result
+from auvbench.evaluate.result import AgentInfo, per_agent_summary, result_from_summaries
 from auvbench.evaluate.rollout import AgentEvaluation, Policy, evaluate_policy, resolve_seeds
 from auvbench.scenarios import Scenario, get
 
@@ -78,15 +79,43 @@ def evaluate_agent_files(
     observation_space, action_space = env.observation_space, env.action_space
     env.close()
     agents = [load_agent(path, observation_space, action_space, algo=algo, trust=trust) for path in agent_paths]
-    evaluations = [
-        evaluate_agent(
-            agent.policy,
-            resolved,
-            seeds=chosen,
-            env_kwargs=kwargs,
-            progress=progress,
-            label=f"{Path(agent.path).name} ({i + 1}/{len(agents)})",
-        )
-        for i, agent in enumerate(agents)
-    ]
-    return build_result(evaluations, [AgentInfo(a.path, a.sha256, a.algo, a.format) for a in agents], log_paths)
+    return score_agents(
+        ((a.policy, AgentInfo(a.path, a.sha256, a.algo, a.format)) for a in agents),
+        resolved,
+        seeds=chosen,
+        env_kwargs=kwargs,
+        log_paths=log_paths,
+        progress=progress,
+        count=len(agents),
+    )
+
+
+def score_agents(
+    agents: Iterable[tuple[Policy, AgentInfo]],
+    scenario: Scenario,
+    *,
+    seeds: Sequence[int],
+    env_kwargs: Mapping[str, Any],
+    log_paths: Sequence[str | Path] = (),
+    deterministic: bool = True,
+    progress: bool = False,
+    count: int | None = None,
+) -> dict[str, Any]:
+    """The result document of several runs: each ``(policy, info)`` is evaluated (:func:`evaluate_agent`) and
+    summarised in turn, so only one agent's episode records are held at a time and memory does not grow with
+    the number of runs (the leaderboard's re-evaluation runs under a memory limit). ``agents`` may be a
+    generator that loads each agent when its turn comes; ``count`` labels the progress bars."""
+    summaries, infos, first = [], [], None
+    for i, (policy, info) in enumerate(agents):
+        label = f"{Path(info.path).name} ({i + 1}/{count})" if count else Path(info.path).name
+        evaluation = evaluate_agent(
+            policy, scenario, seeds=seeds, env_kwargs=env_kwargs, deterministic=deterministic,
+            progress=progress, label=label,
+        )  # fmt: skip
+        summaries.append(per_agent_summary(evaluation, info))
+        infos.append(info)
+        first = first or replace(evaluation, records=[])
+        del evaluation
+    if first is None:
+        raise ValueError("score_agents: no agents")
+    return result_from_summaries(first, summaries, infos, log_paths)

@@ -184,8 +184,20 @@ def build_result(
         for name in ("scenario", "seeds", "deterministic", "env_kwargs", "layout"):
             if getattr(evaluation, name) != getattr(first, name):
                 raise ValueError(f"build_result: evaluation {i} differs from evaluation 0 in {name}")
-    scenario = first.scenario
     per_agent = [per_agent_summary(e, a) for e, a in zip(evaluations, agents, strict=True)]
+    return result_from_summaries(first, per_agent, agents, log_paths)
+
+
+def result_from_summaries(
+    first: AgentEvaluation,
+    per_agent: Sequence[dict[str, Any]],
+    agents: Sequence[AgentInfo],
+    log_paths: Sequence[str | Path] = (),
+) -> dict[str, Any]:
+    """:func:`build_result` from each agent's :func:`per_agent_summary`, taken as each agent was evaluated, so
+    that only one agent's episode records are held at a time (the leaderboard's bounded re-evaluation);
+    ``first`` gives the scenario, seeds and env kwargs every evaluation shares (its records are not read)."""
+    scenario = first.scenario
     log_entries, logs = _logs(log_paths)
     final = [p["final_success"] for p in per_agent]
     return {

@@ -20,7 +20,7 @@ only when nothing differs; the file never says so itself.
 from __future__ import annotations
 
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -171,8 +171,8 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
     """
     import gymnasium as gym
 
-    from auvbench.evaluate import build_result, load_agent
-    from auvbench.evaluate.agents import evaluate_agent
+    from auvbench.evaluate import load_agent
+    from auvbench.evaluate.agents import score_agents
     from auvbench.evaluate.result import AgentInfo, dumps_result
     from auvbench.scenarios import get
     from auvbench.scenarios.protocol import protocol_for
@@ -185,23 +185,19 @@ def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:
     env = gym.make(scenario.gym_id, **env_kwargs)
     observation_space, action_space = env.observation_space, env.action_space
     env.close()
-    evaluations, infos = [], []
-    for agent in result["agents"]:
-        loaded = load_agent(
-            resolve_inside(root, agent["path"]), observation_space, action_space, algo=agent.get("algo")
-        )
-        evaluations.append(
-            evaluate_agent(
-                loaded.policy,
-                scenario,
-                seeds=list(protocol.seeds),
-                env_kwargs=env_kwargs,
-                deterministic=protocol.deterministic,
-            )
-        )
-        infos.append(AgentInfo(agent["path"], loaded.sha256, loaded.algo, loaded.format))
+
+    def loaded_agents() -> Iterator[tuple[Any, AgentInfo]]:  # each agent loaded when its turn comes
+        for agent in result["agents"]:
+            path = resolve_inside(root, agent["path"])
+            loaded = load_agent(path, observation_space, action_space, algo=agent.get("algo"))
+            yield loaded.policy, AgentInfo(agent["path"], loaded.sha256, loaded.algo, loaded.format)
+
     logs = [resolve_inside(root, log["path"]) for log in result["logs"]]
-    recomputed = json.loads(dumps_result(build_result(evaluations, infos, logs)))
+    scored = score_agents(
+        loaded_agents(), scenario, seeds=list(protocol.seeds), env_kwargs=env_kwargs, log_paths=logs,
+        deterministic=protocol.deterministic,
+    )  # fmt: skip
+    recomputed = json.loads(dumps_result(scored))
     if "protocol" not in evaluation:
         del recomputed["evaluation"]["protocol"]
     for claimed, agent in zip(result["agents"], recomputed["agents"]):

@@ -187,3 +187,36 @@ def test_the_leaderboards_re_evaluation_reproduces_the_evaluator_exactly(agent_z
     recomputed = reevaluate(claimed, agent.parent)
     for block in ("metrics", "per_agent"):
         assert compare(claimed[block], recomputed[block], EXACT, block) == []
+
+
+def test_the_re_evaluation_holds_one_agents_episodes_at_a_time(agent_zips, monkeypatch) -> None:
+    """A main-track entry lists ten runs; the sandbox's memory limit holds only if the re-evaluation keeps each
+    agent's episode records only while that agent is scored (three runs of 1,000 episodes peaked above 2 GiB
+    when all were kept). Every number still agrees with the evaluator's."""
+    import gc
+    import weakref
+
+    from auvbench.evaluate import agents as agents_module
+    from auvbench.evaluate import evaluate_agent_files
+    from auvbench.evaluate.result import dumps_result
+    from auvbench.leaderboard.verify import EXACT, compare, reevaluate
+
+    agent = agent_zips["sac_64x64"]
+    monkeypatch.chdir(agent.parent)
+    scenario = "auvbench/RandomDynamic-v0"
+    claimed = json.loads(dumps_result(evaluate_agent_files([agent.name] * 3, scenario, progress=False)))
+    original, alive = agents_module.evaluate_agent, []
+
+    def evaluate_one(*args, **kwargs):
+        gc.collect()
+        alive.append(sum(ref() is not None for ref in refs))
+        evaluation = original(*args, **kwargs)
+        refs.append(weakref.ref(evaluation))
+        return evaluation
+
+    refs: list = []
+    monkeypatch.setattr(agents_module, "evaluate_agent", evaluate_one)
+    recomputed = reevaluate(claimed, agent.parent)
+    assert alive == [0, 0, 0]
+    for block in ("metrics", "per_agent"):
+        assert compare(claimed[block], recomputed[block], EXACT, block) == []
