@@ -76,8 +76,8 @@ def _layout_arrays(layout: ScenarioSpec, k: int, model: VehicleModel) -> dict[st
     current = layout.perturbations.current.velocity()
     x, y, psi = layout.start
 
-    def padded(values: list, fill: Any) -> np.ndarray:
-        return np.asarray(list(values) + [fill] * pad, dtype=float)
+    def padded(values: list, fill: Any) -> np.ndarray:  # (k,) or (k, 2) even for a layout without obstacles
+        return np.asarray(list(values) + [fill] * pad, dtype=float).reshape(k, *np.shape(fill))
 
     motions = [o.motion for o in obstacles]
     lengths = [m.length if m is not None else 1.0 for m in motions]

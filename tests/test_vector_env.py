@@ -273,3 +273,17 @@ def test_step_arrays_name_the_kernel_arguments_in_order():
     import inspect
 
     assert vector_kernels.StepArrays._fields == tuple(inspect.signature(vector_kernels.post_step).parameters)
+
+
+def test_a_layout_without_obstacles_runs_batched_as_single():
+    """A fixed layout with no obstacles (zero slots) resets and steps like the single env."""
+    scenario = Scenario("Empty", 0, "no obstacles", fixed=ScenarioSpec(name="Empty", obstacles=()))
+    batch, single = AUVVectorEnv(3, scenario), AUVEnv(scenario)
+    observations, _ = batch.reset(seed=0)
+    expected, _ = single.reset(seed=0)
+    np.testing.assert_array_equal(observations[0], expected)
+    for command in (0.5, -1.0, 0.2):
+        observations, rewards, *_ = batch.step(np.full((3, 1), command))
+        expected, reward, *_ = single.step(np.array([command], dtype=np.float32))
+        np.testing.assert_allclose(observations[0], expected, rtol=0, atol=1e-6)
+        assert rewards[0] == pytest.approx(reward, abs=1e-9)
