@@ -31,7 +31,7 @@ from auvbench.leaderboard.build import (
     unverified,
     write_outputs,
 )
-from auvbench.leaderboard.sandbox import sandboxed_reevaluate
+from auvbench.leaderboard.sandbox import VERIFY_WORKERS, sandboxed_reevaluate
 from auvbench.leaderboard.submit import new_submission
 from auvbench.leaderboard.validate import InvalidSubmissionError, validate_submission
 from auvbench.leaderboard.verify import verify_submission
@@ -71,7 +71,7 @@ def _validate(files: Sequence[Path], root: Path, verify: bool) -> int:
 
 def _build(root: Path, write: bool, verify: bool) -> int:
     try:
-        result = plan(root, evaluator=sandboxed_reevaluate if verify else None)
+        result = plan(root, evaluator=sandboxed_reevaluate if verify else None, workers=VERIFY_WORKERS)
     except BuildError as error:
         return _fail(error.problems)
     failed = unverified(result.leaderboard) if verify else []

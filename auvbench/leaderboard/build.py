@@ -29,6 +29,7 @@ from __future__ import annotations
 import json
 import math
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -267,17 +268,25 @@ def rank_entries(entries: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def build_leaderboard(
-    root: Path, registry: Registry | None = None, evaluator: Evaluator | None = None
+    root: Path, registry: Registry | None = None, evaluator: Evaluator | None = None, workers: int = 1
 ) -> dict[str, Any]:
     """The leaderboard document from the submissions under ``root``.
 
     With an ``evaluator`` every current entry is re-evaluated (:func:`verify_submission`) and ``verified``
-    set from the outcome; without one no entry is verified.
+    set from the outcome; without one no entry is verified. ``workers``: re-evaluations run at once (threads
+    that each wait on the evaluator, e.g. the sandbox's child process); the document does not depend on it.
     """
-    entries = []
-    for submission in validate_all(root, registry):
-        verification = None if evaluator is None else verify_submission(submission, root, evaluator)
-        entries.append(make_entry(submission, verification))
+    submissions = validate_all(root, registry)
+
+    def verification(submission: ValidSubmission) -> Verification | None:
+        return None if evaluator is None else verify_submission(submission, root, evaluator)
+
+    if workers > 1 and evaluator is not None:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            verifications = list(pool.map(verification, submissions))
+    else:
+        verifications = [verification(submission) for submission in submissions]
+    entries = [make_entry(s, v) for s, v in zip(submissions, verifications, strict=True)]
     leaderboard = {
         "schema_version": LEADERBOARD_SCHEMA_VERSION,
         "ranking": RANKING,
@@ -351,7 +360,9 @@ class BuildPlan:
     outputs: dict[str, str]
 
 
-def plan(root: Path, registry: Registry | None = None, evaluator: Evaluator | None = None) -> BuildPlan:
+def plan(
+    root: Path, registry: Registry | None = None, evaluator: Evaluator | None = None, workers: int = 1
+) -> BuildPlan:
     """Build everything in memory (nothing written)."""
-    leaderboard = build_leaderboard(root, registry, evaluator)
+    leaderboard = build_leaderboard(root, registry, evaluator, workers)
     return BuildPlan(leaderboard, render_outputs(root, leaderboard))

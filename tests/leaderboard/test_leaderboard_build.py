@@ -49,6 +49,21 @@ def test_rank_by_success_then_distance_then_steps(repo, make_submission):
     assert alpha["submission"]["path"] == "leaderboard/submissions/alpha.json"
 
 
+def test_re_evaluations_at_once_give_the_same_leaderboard(repo, make_submission):
+    """``check`` re-evaluates with one sandbox child per core; the document is the one of one at a time."""
+    make_ranking_case(make_submission)
+    calls = []
+
+    def slow_reproduces(result, root):
+        calls.append(result["scenario"]["id"])
+        return reproduces(result, root)
+
+    one_at_a_time = plan(repo, REGISTRY, slow_reproduces).outputs
+    at_once = plan(repo, REGISTRY, slow_reproduces, workers=3).outputs
+    assert at_once == one_at_a_time
+    assert len(calls) == 2 * len(RANKING_CASE)
+
+
 def test_build_is_deterministic_and_stably_formatted(repo, make_submission):
     make_ranking_case(make_submission)
     first = plan(repo, REGISTRY, reproduces).outputs
