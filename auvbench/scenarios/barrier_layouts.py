@@ -415,14 +415,9 @@ def spec_from_arrays(
     items = []
     for row in obstacles[: int(scalars[8])].tolist():  # Python floats, as float() of each entry gives
         x, y, radius, moving, ax, ay, bx, by, speed, toward_b = row
-        if not check:
-            motion = None
-            if moving:
-                motion = unchecked(Motion, end_a=(ax, ay), end_b=(bx, by), speed=speed, toward="b" if toward_b else "a")
-            items.append(unchecked(Obstacle, position=(x, y), radius=radius, motion=motion))
-            continue
-        motion = Motion((ax, ay), (bx, by), speed, "b" if toward_b else "a") if moving else None
-        items.append(Obstacle(position=(x, y), radius=radius, motion=motion))
+        toward = "b" if toward_b else "a"
+        motion = make(Motion, end_a=(ax, ay), end_b=(bx, by), speed=speed, toward=toward) if moving else None
+        items.append(make(Obstacle, position=(x, y), radius=radius, motion=motion))
     failure = None
     if scalars[7] >= 0:
         failure = RudderFailure(step=int(scalars[7]), kind="weakened", factor=config.rudder_failure_factor)
