@@ -26,7 +26,8 @@ import math
 import os
 import types
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from functools import cache
 from typing import Any
 
@@ -58,6 +59,41 @@ def numba_available() -> bool:
         _warn_numba_missing()
         return False
     return True
+
+
+def thread_limit() -> int:
+    """The most threads a compiled loop may use: numba's ``NUMBA_NUM_THREADS`` (the CPU count unless set), or the
+    CPU count without numba (whose loops then run on one thread)."""
+    if numba_available():
+        import numba
+
+        return int(numba.config.NUMBA_NUM_THREADS)
+    return os.cpu_count() or 1
+
+
+def check_num_threads(num_threads: Any) -> int:
+    """``num_threads`` as an int from 1 to :func:`thread_limit`, or a one-line ValueError naming the limit."""
+    limit = thread_limit()
+    if isinstance(num_threads, bool) or not isinstance(num_threads, (int, np.integer)) or not 1 <= num_threads <= limit:
+        raise ValueError(f"num_threads must be an int from 1 to {limit} (NUMBA_NUM_THREADS), got {num_threads!r}")
+    return int(num_threads)
+
+
+@contextmanager
+def kernel_threads(num_threads: int) -> Iterator[None]:
+    """numba's thread count set to ``num_threads`` for the calls inside, and put back after (numba keeps it per
+    calling thread). One thread changes nothing: the serial compilation runs."""
+    if num_threads == 1 or not numba_available():
+        yield
+        return
+    import numba
+
+    previous = numba.get_num_threads()
+    numba.set_num_threads(num_threads)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)
 
 
 @cache
@@ -195,14 +231,18 @@ def _compiled(model_name: str) -> tuple[Callable[..., tuple], Callable[..., None
 
 
 @cache
-def vector_kernel_functions(exact: bool = False) -> dict[str, Callable[..., None]]:
+def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict[str, Callable[..., None]]:
     """The loops of :mod:`auvbench.vector_kernels` (``post_step``, ``move_obstacles``) compiled by numba, or the
     same functions run as plain Python without numba (one definition either way; plain Python is far slower).
 
     ``exact``: distances with CPython's ``hypot`` (:mod:`auvbench.exact_hypot`), so the compiled loops return the
     plain-Python floats bit for bit (the single env); otherwise with the C library's, about 10 ns a call faster
     and different in the last bit of about 0.6% of distances (the batched env, whose vectorised dynamics differ
-    from the scalar kernel by about 1e-14 anyway)."""
+    from the scalar kernel by about 1e-14 anyway).
+
+    ``parallel``: ``post_step`` compiled with ``parallel=True``, its loop over sub-envs spread over numba's
+    threads (``AUVVectorEnv(num_threads=...)``); each sub-env is computed alone, so the floats are the serial
+    compilation's. Without numba both options return the plain-Python loops."""
     from auvbench import exact_hypot, perception, reward, vector_kernels
     from auvbench.dynamics import models
 
@@ -220,9 +260,12 @@ def vector_kernel_functions(exact: bool = False) -> dict[str, Callable[..., None
     module_globals = dict(vars(vector_kernels))
     if exact:
         module_globals["hypot"] = _compiled_hypot(digest)
+    if parallel:
+        module_globals["prange"] = numba.prange
+    suffix = "_parallel" if parallel else ""
     for name in names:
-        clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}")
-        module_globals[name] = numba.njit(cache=True)(clone)
+        clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}{suffix}")
+        module_globals[name] = numba.njit(cache=True, parallel=parallel and name == "post_step")(clone)
     return {name: module_globals[name] for name in KERNELS}
 
 
@@ -404,4 +447,13 @@ def batch_stepper(model: VehicleModel) -> BatchStepper:
     return simd_step
 
 
-__all__ = ["ENV_SWITCH", "accelerate", "batch_stepper", "numba_available", "vector_kernel_functions"]
+__all__ = [
+    "ENV_SWITCH",
+    "accelerate",
+    "batch_stepper",
+    "check_num_threads",
+    "kernel_threads",
+    "numba_available",
+    "thread_limit",
+    "vector_kernel_functions",
+]

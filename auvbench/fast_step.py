@@ -107,7 +107,7 @@ def layout_step(
         min_distances=min_distances,
         distances=distances,
         detected=detected,
-        keys=np.empty((k, 2)),
+        keys=np.empty((1, k, 2)),
     )
     vehicle, target_distance, flags = arguments.vehicle, arguments.target_distance, arguments.flags
     terms, observations = arguments.terms, arguments.observations
@@ -172,7 +172,7 @@ def _row_arrays(slots: int) -> StepArrays:
         terms=np.zeros((len(TERM_NAMES), 1)),
         rewards=np.zeros(1),  # Eq. 16 is summed from the terms, as reward.total_reward does
         observations=np.zeros((1, 4 + 2 * slots), dtype=np.float32),
-        keys=np.empty((0, 2)),
+        keys=np.empty((1, 0, 2)),
     )
 
 

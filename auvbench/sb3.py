@@ -65,7 +65,8 @@ def make_vec_env(
     :param monitor_file: write the episode records to this Monitor CSV, named as SB3's ``Monitor`` names it
         (``.monitor.csv`` appended unless the name ends in ``monitor.csv``); None: records in the infos only.
     :param override_existing: start ``monitor_file`` anew (False: append to it, as a resumed run does).
-    :param env_kwargs: the env's keyword arguments (``observation="oracle"``, ...).
+    :param env_kwargs: the env's keyword arguments (``observation="oracle"``, ...), and the batched env's
+        ``num_threads`` (threads for its per-sub-env loop; the same floats on any count).
     """
     venv = AUVBatchVecEnv(env_id, n_envs, monitor_file=monitor_file, override_existing=override_existing, **env_kwargs)
     if seed is not None:

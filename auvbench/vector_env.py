@@ -42,7 +42,13 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from auvbench.accel import batch_stepper, vector_kernel_functions
+from auvbench.accel import (
+    batch_stepper,
+    check_num_threads,
+    kernel_threads,
+    numba_available,
+    vector_kernel_functions,
+)
 from auvbench.array_info import REWARD_PREFIX
 from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
@@ -127,6 +133,9 @@ class AUVVectorEnv(VectorEnv):
         scenario: a registered scenario name (or :class:`~auvbench.scenarios.Scenario`).
         max_episode_steps: truncation limit (the registration's, passed by ``make_vec``); default the layout's.
         autoreset_mode: ``"NextStep"`` (default) or ``"Disabled"`` (a :class:`gymnasium.vector.AutoresetMode`).
+        num_threads: threads for the per-sub-env loop of events, reward and observation (numba's; default 1,
+            which leaves the other cores to the learner). Any count gives the same floats; without numba the
+            loop runs in plain Python on one thread whatever the count.
         **kwargs: the :class:`~auvbench.env.AUVEnv` kwargs (dynamics, observation, reward, perturbations...).
     """
 
@@ -140,10 +149,12 @@ class AUVVectorEnv(VectorEnv):
         max_episode_steps: int | None = None,
         autoreset_mode: str | AutoresetMode = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
+        num_threads: int = 1,
         **kwargs: Any,
     ) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
+        self.num_threads = check_num_threads(num_threads)
         if render_mode is not None:
             raise ValueError("AUVVectorEnv does not render; use gymnasium.make_vec(..., vectorization_mode='sync')")
         mode = AutoresetMode(autoreset_mode)
@@ -210,7 +221,7 @@ class AUVVectorEnv(VectorEnv):
         if not isinstance(kind, (EventTriggeredObservation, OracleObservation, SonarObservation)):
             raise TypeError(f"no batched version of observation type {type(kind).__name__}")
         self._blind = getattr(kind, "blind", False)
-        kernels = vector_kernel_functions()
+        kernels = vector_kernel_functions(parallel=self.num_threads > 1 and numba_available())
         self._post_step, self._move_kernel = kernels["post_step"], kernels["move_obstacles"]
         self._put_barriers, self._scaled_noise = kernels["put_barrier_layouts"], kernels["scaled_noise"]
         self._zeros = np.zeros(n)  # the bearing std of sonar rays
@@ -221,6 +232,7 @@ class AUVVectorEnv(VectorEnv):
         # The kernel writes the et/oracle observation; a sonar observation takes only its header (Eq. 4) from it.
         self._sonar_header = np.zeros((n, 4), dtype=np.float32) if isinstance(kind, SonarObservation) else None
         self._noise_table = np.zeros((n, k, 2))
+        self._slot_keys = np.empty((n, k, 2))  # the kernel's scratch
         config = self.reward_config
         self._coefficients = np.asarray(coefficient_vector(config), dtype=np.float64)  # reward.COEFFICIENT_NAMES
         self._sonar_angles = (
@@ -388,40 +400,40 @@ class AUVVectorEnv(VectorEnv):
             range_on[noisy] = s["range_std"][noisy] > 0.0
             bearing_on[noisy] = s["bearing_std"][noisy] > 0.0
         oracle = isinstance(self.observation_type, OracleObservation)
-        self._post_step(
-            *StepArrays(
-                rows=rows,
-                vehicle=self.vehicle,
-                positions=self.obstacle_positions,
-                mask=s["mask"],
-                radius=s["radius"],
-                collision_radius=s["collision_radius"],
-                unsafe_radius=s["unsafe_radius"],
-                target=s["target"],
-                target_radius=s["target_radius"],
-                arena=s["arena"],
-                target_scale=s["target_scale"],
-                spans=s["spans"],
-                scale=s["diagonal"] if oracle else s["sensor_range"],
-                sensor_range=s["sensor_range"],
-                noise=noise,
-                range_noisy=range_on,
-                bearing_noisy=bearing_on,
-                coefficients=self._coefficients,
-                charge_once=self.reward_config.unsafe_penalty_mode == "once",
-                oracle=oracle,
-                in_unsafe=self.in_unsafe_zone,
-                target_distance=self.target_distance,
-                min_distances=self.min_distances,
-                distances=self.obstacle_distances,
-                detected=self.detected,
-                flags=self._flags,
-                terms=terms,
-                rewards=rewards,
-                observations=self._sonar_header if sonar else self._observations,
-                keys=np.empty((self.slots, 2)),
-            )
+        arguments = StepArrays(
+            rows=rows,
+            vehicle=self.vehicle,
+            positions=self.obstacle_positions,
+            mask=s["mask"],
+            radius=s["radius"],
+            collision_radius=s["collision_radius"],
+            unsafe_radius=s["unsafe_radius"],
+            target=s["target"],
+            target_radius=s["target_radius"],
+            arena=s["arena"],
+            target_scale=s["target_scale"],
+            spans=s["spans"],
+            scale=s["diagonal"] if oracle else s["sensor_range"],
+            sensor_range=s["sensor_range"],
+            noise=noise,
+            range_noisy=range_on,
+            bearing_noisy=bearing_on,
+            coefficients=self._coefficients,
+            charge_once=self.reward_config.unsafe_penalty_mode == "once",
+            oracle=oracle,
+            in_unsafe=self.in_unsafe_zone,
+            target_distance=self.target_distance,
+            min_distances=self.min_distances,
+            distances=self.obstacle_distances,
+            detected=self.detected,
+            flags=self._flags,
+            terms=terms,
+            rewards=rewards,
+            observations=self._sonar_header if sonar else self._observations,
+            keys=self._slot_keys,
         )
+        with kernel_threads(self.num_threads):
+            self._post_step(*arguments)
         if sonar:
             self._observations[rows, :4] = self._sonar_header[rows]
             self._observations[rows, 4:] = self._sonar(rows)

@@ -34,6 +34,11 @@ from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
 )
 from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, target_reward
 
+prange = range
+"""The loop over sub-envs in :func:`post_step`: ``range`` as plain Python and in the serial compilation,
+``numba.prange`` where :func:`auvbench.accel.vector_kernel_functions` compiles it for threads (``parallel=True``;
+each sub-env's row is computed alone, so any thread count gives the same floats)."""
+
 EQUATIONS = (
     "cruise_state",
     "wrap_angle",
@@ -91,7 +96,7 @@ class StepArrays(NamedTuple):
     terms: np.ndarray  # (7, N) out: reward.TERM_NAMES (target, obstacle, unsafe, collision, ..., progress)
     rewards: np.ndarray  # (N,) out: the sum of the terms (Eq. 16)
     observations: np.ndarray  # (N, 4 + 2 slots) float32 out
-    keys: np.ndarray  # (K, 2) scratch
+    keys: np.ndarray  # (N, K, 2) scratch: each sub-env's (distance, bearing) slot keys
 
 
 def post_step(
@@ -130,7 +135,8 @@ def post_step(
     n_slots = mask.shape[1]
     slots = (observations.shape[1] - 4) // 2
     k_t, k_o1, k_o2 = coefficients[0], coefficients[1], coefficients[2]
-    for i in rows:
+    for r in prange(rows.shape[0]):
+        i = rows[r]
         x = vehicle[i, 0]
         y = vehicle[i, 1]
         psi = vehicle[i, 2]
@@ -184,8 +190,8 @@ def post_step(
                 alpha = math.atan2(y_r, x_r)
                 if bearing_noisy[i]:
                     alpha = wrap_angle(alpha + noise[i, j, 1])
-                keys[count, 0] = triggered_distance(1.0, rho, radius[i, j], sensor_range[i]) / scale[i]  # Eq. 6, 8
-                keys[count, 1] = triggered_bearing(1.0, alpha) / _PI  # Eq. 7, 9 (E_d = 1)
+                keys[i, count, 0] = triggered_distance(1.0, rho, radius[i, j], sensor_range[i]) / scale[i]  # Eq. 6, 8
+                keys[i, count, 1] = triggered_bearing(1.0, alpha) / _PI  # Eq. 7, 9 (E_d = 1)
                 count += 1
         out_of_bounds = not (arena[i, 0] <= x <= arena[i, 1] and arena[i, 2] <= y <= arena[i, 3])
         tx = target[i, 0]
@@ -230,19 +236,19 @@ def post_step(
         for s in range(slots):
             best = -1
             for c in range(count):
-                if keys[c, 0] == np.inf:
+                if keys[i, c, 0] == np.inf:
                     continue
-                if best < 0 or keys[c, 0] < keys[best, 0]:
+                if best < 0 or keys[i, c, 0] < keys[i, best, 0]:
                     best = c
-                elif keys[c, 0] == keys[best, 0] and keys[c, 1] < keys[best, 1]:
+                elif keys[i, c, 0] == keys[i, best, 0] and keys[i, c, 1] < keys[i, best, 1]:
                     best = c  # sorting (distance, bearing) pairs breaks distance ties by bearing
             if best < 0:
                 observations[i, 4 + 2 * s] = 1.0
                 observations[i, 5 + 2 * s] = 1.0
             else:
-                observations[i, 4 + 2 * s] = clip(keys[best, 0])
-                observations[i, 5 + 2 * s] = clip(keys[best, 1])
-                keys[best, 0] = np.inf
+                observations[i, 4 + 2 * s] = clip(keys[i, best, 0])
+                observations[i, 5 + 2 * s] = clip(keys[i, best, 1])
+                keys[i, best, 0] = np.inf
 
 
 def move_obstacles(

@@ -28,17 +28,22 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--steps", type=int, default=100, help="batched steps per round")
     parser.add_argument("--num-envs", type=int, default=1024)
+    parser.add_argument("--num-threads", type=int, default=1, help="AUVVectorEnv's num_threads")
     args = parser.parse_args(argv)
+    threads = {"num_threads": args.num_threads} if args.num_threads != 1 else {}
     print(f"auvbench from {auvbench.__file__}")
     for env_id in MAIN_ENVS:
         rates = []
         for round_seed in range(args.rounds):
-            run = vector_env(env_id, args.num_envs, args.steps, "vector_entry_point", seed=round_seed)
+            run = vector_env(env_id, args.num_envs, args.steps, "vector_entry_point", seed=round_seed, **threads)
             run()  # compilation (first round) and the first resets; the timed call autoresets into fresh layouts
             start = time.perf_counter()
             steps = run()
             rates.append(steps / (time.perf_counter() - start))
-        print(f"{env_id} x{args.num_envs}: {np.median(rates):,.0f} env-steps/s (median of {args.rounds} rounds)")
+        print(
+            f"{env_id} x{args.num_envs}, {args.num_threads} thread(s): {np.median(rates):,.0f} env-steps/s "
+            f"(median of {args.rounds} rounds)"
+        )
 
 
 if __name__ == "__main__":

@@ -113,6 +113,22 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
         )
         for env_id in wl.MAIN_ENVS
     ]
+    threads = min(2, os.cpu_count() or 1)
+    if threads > 1:
+        rows += [
+            Target(
+                f"2. the same, cold, num_threads={threads} (the kernel's loop over sub-envs on {threads} threads)",
+                f"{env_id} x1024 native",
+                f"{wl.PEER_ENV} x64 SyncVectorEnv",
+                lambda env_id=env_id: wl.vector_env(
+                    env_id, 1024, batch_steps, "vector_entry_point", num_threads=threads
+                ),
+                lambda: wl.vector_env(wl.PEER_ENV, 64, batch_steps * 4, "sync"),
+                ">= 1e6 steps/s",
+                absolute_goal=1e6,
+            )
+            for env_id in wl.MAIN_ENVS
+        ]
     if training:
         sac_steps, ppo_steps, training_rounds = int(150 * scale), 256, TRAINING_ROUNDS[quick]
         vec_steps = 512 if quick else 2048

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import pytest
 
+from auvbench.accel import thread_limit
 from benchmarks import workloads as wl
 
 
@@ -42,11 +43,19 @@ def test_vector_env_steps(benchmark, env_id, num_envs, mode):
 
 
 @pytest.mark.benchmark(group="3-main-cold-batched-env")
+@pytest.mark.parametrize("num_threads", [1, 2])
 @pytest.mark.parametrize("env_id", wl.MAIN_ENVS)
-def test_main_batched_env_with_cold_autoresets(benchmark, env_id):
-    """Barrier layouts are never cached: every autoreset draws a fresh training layout."""
+def test_main_batched_env_with_cold_autoresets(benchmark, env_id, num_threads):
+    """Barrier layouts are never cached: every autoreset draws a fresh training layout. ``num_threads``: the
+    batched env's threads for its per-sub-env loop (the same floats on any count)."""
     smoke_envs = 4 if benchmark.disabled else 1024
-    _run(benchmark, lambda n: wl.vector_env(env_id, smoke_envs, n, "vector_entry_point"), full=40, smoke=3)
+    threads = min(num_threads, thread_limit())
+    _run(
+        benchmark,
+        lambda n: wl.vector_env(env_id, smoke_envs, n, "vector_entry_point", num_threads=threads),
+        full=40,
+        smoke=3,
+    )
 
 
 @pytest.mark.benchmark(group="3-main-layout-draw")

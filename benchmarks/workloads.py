@@ -47,10 +47,10 @@ def single_env(env_id: str, steps: int = 2_000, seed: int = 0) -> Workload:
     return run
 
 
-def vector_env(env_id: str, num_envs: int, steps: int, mode: str, seed: int = 0) -> Workload:
-    """``steps`` batched steps of ``gym.make_vec(env_id, num_envs, vectorization_mode=mode)``, actions drawn
-    uniformly; the first call also resets. Returns env steps (``steps * num_envs``)."""
-    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode)
+def vector_env(env_id: str, num_envs: int, steps: int, mode: str, seed: int = 0, **env_kwargs: Any) -> Workload:
+    """``steps`` batched steps of ``gym.make_vec(env_id, num_envs, vectorization_mode=mode, **env_kwargs)``,
+    actions drawn uniformly; the first call also resets. Returns env steps (``steps * num_envs``)."""
+    env = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode, **env_kwargs)
     env.reset(seed=seed)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(steps)]

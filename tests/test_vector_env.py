@@ -26,7 +26,7 @@ def post_step_path(request, monkeypatch):
     """Run a test through the compiled loops and through the same functions as plain Python (no numba)."""
     if request.param == "python":
         python_kernels = {name: getattr(vector_kernels, name) for name in KERNELS}
-        monkeypatch.setattr(vector_env, "vector_kernel_functions", lambda: python_kernels)
+        monkeypatch.setattr(vector_env, "vector_kernel_functions", lambda **options: python_kernels)
     elif not auvbench.accel.numba_available():
         pytest.skip("numba not available")
     return request.param
@@ -234,6 +234,48 @@ def test_barrier_layouts_drawn_into_the_tables_equal_the_spec_path(name):
             if isinstance(x, np.ndarray):
                 np.testing.assert_array_equal(x, y)
     np.testing.assert_array_equal(direct.layout_seed, through_specs.layout_seed)
+
+
+@pytest.mark.parametrize(
+    "name, kwargs",
+    [
+        ("RandomStatic-v3", {}),
+        ("RandomDynamicHard-v3", {}),  # sensor noise, movers, currents, rudder failures
+        ("RandomDynamic-v3", {"observation": "blind"}),
+        ("MultiObstacle-v0", {"observation": "oracle"}),
+        ("DynamicObstacle-v0", {"observation": "sonar"}),
+    ],
+)
+def test_threads_give_the_floats_of_one_thread(name, kwargs):
+    """``num_threads`` spreads the kernel's loop over sub-envs across numba's threads; every output (observations,
+    rewards, flags, info arrays) equals the one-thread env's bit for bit, through autoresets into fresh layouts."""
+    if not auvbench.accel.numba_available() or auvbench.accel.thread_limit() < 2:
+        pytest.skip("needs numba and 2 threads")
+    one, two = AUVVectorEnv(64, name, **kwargs), AUVVectorEnv(64, name, num_threads=2, **kwargs)
+    assert two._post_step is not one._post_step
+    for x, y in zip(one.reset(seed=3), two.reset(seed=3)):
+        _assert_same(x, y)
+    rng = np.random.default_rng(1)
+    for _ in range(250):
+        actions = rng.uniform(-1.0, 1.0, (64, 1))
+        for x, y in zip(one.step(actions), two.step(actions)):
+            _assert_same(x, y)
+    np.testing.assert_array_equal(one.layout_seed, two.layout_seed)
+
+
+def _assert_same(x, y) -> None:
+    if isinstance(x, dict):
+        assert x.keys() == y.keys()
+        for key in x:
+            _assert_same(x[key], y[key])
+    else:
+        np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2", 10_000])
+def test_a_bad_thread_count_is_refused_in_one_line(bad):
+    with pytest.raises(ValueError, match=r"num_threads must be an int from 1 to \d+ \(NUMBA_NUM_THREADS\), got"):
+        AUVVectorEnv(2, "SingleObstacle", num_threads=bad)
 
 
 def test_the_equivalence_tests_reach_every_branch_of_the_step(post_step_path):
