@@ -312,9 +312,10 @@ def direct_entry(function: Callable[..., Any], arguments: tuple) -> Callable[...
 
 
 @cache
-def compiled_layout_batch() -> Callable[..., None]:
+def compiled_layout_batch(parallel: bool = False) -> Callable[..., None]:
     """:func:`auvbench.scenarios.barrier_layouts.layout_batch` compiled by numba (the kernel and its helper
-    inlined), or the pure-Python function without numba; both give the same floats (tested)."""
+    inlined), or the pure-Python function without numba; both give the same floats (tested). ``parallel``: its
+    loop over seeds on numba's threads (``prange``; the same floats)."""
     from auvbench.scenarios import barrier_layouts
 
     if not numba_available():
@@ -327,10 +328,14 @@ def compiled_layout_batch() -> Callable[..., None]:
     import numba
 
     module_globals = dict(vars(barrier_layouts))
+    if parallel:
+        module_globals["prange"] = numba.prange
+    suffix = "_parallel" if parallel else ""
     for name in ("_draw", "splitmix_uniform", "straight_path_y", "layout_kernel"):
         function = getattr(barrier_layouts, name)
-        module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name))
-    return numba.njit(cache=True)(_clone(barrier_layouts.layout_batch, module_globals, "layout_batch"))
+        module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name + suffix))
+    batch = _clone(barrier_layouts.layout_batch, module_globals, "layout_batch" + suffix)
+    return numba.njit(cache=True, parallel=parallel)(batch)
 
 
 @cache
@@ -376,8 +381,9 @@ def accelerate(model: VehicleModel) -> VehicleModel:
 
 
 @cache
-def _compiled_substep() -> Callable[..., None] | None:
-    """:func:`auvbench.vector_kernels.remus100_substep` compiled by numba (its helpers inlined), or None."""
+def _compiled_substep(parallel: bool = False) -> Callable[..., None] | None:
+    """:func:`auvbench.vector_kernels.remus100_substep` compiled by numba (its helpers inlined), or None;
+    ``parallel``: its loop over the batch on numba's threads (``prange``; each column is stepped alone)."""
     if not numba_available():
         return None
     import numba
@@ -385,14 +391,17 @@ def _compiled_substep() -> Callable[..., None] | None:
     from auvbench import vector_kernels
 
     module_globals = dict(vars(vector_kernels))
+    if parallel:
+        module_globals["prange"] = numba.prange
     for name in ("exp_neg", "rotate", "remus100_derivatives"):
         function = getattr(vector_kernels, name)
         module_globals[name] = numba.njit(inline="always", error_model="numpy")(_clone(function, module_globals, name))
-    substep = vector_kernels.remus100_substep
-    return numba.njit(cache=True, error_model="numpy")(_clone(substep, module_globals, "remus100_substep"))
+    name = "remus100_substep" + ("_parallel" if parallel else "")
+    substep = _clone(vector_kernels.remus100_substep, module_globals, name)
+    return numba.njit(cache=True, error_model="numpy", parallel=parallel)(substep)
 
 
-def batch_stepper(model: VehicleModel) -> BatchStepper:
+def batch_stepper(model: VehicleModel, parallel: bool = False) -> BatchStepper:
     """``step(states (N, 7), commands (N,) rad, currents (N, 2), dt, substeps) -> (N, 7)``.
 
     With numba, ``remus100`` runs :func:`auvbench.vector_kernels.remus100_substep` (vectorised over the batch,
@@ -417,7 +426,7 @@ def batch_stepper(model: VehicleModel) -> BatchStepper:
         step_all(states, commands, currents, float(dt), int(substeps), delta_max, t_delta, coefficients, out)
         return out
 
-    substep = _compiled_substep() if model.name == remus100.NAME else None
+    substep = _compiled_substep(parallel) if model.name == remus100.NAME else None
     if substep is None:
         return scalar_step
     from auvbench.vector_kernels import STATE_ROWS

@@ -177,7 +177,8 @@ class AUVVectorEnv(VectorEnv):
         self.max_episode_steps = first.max_episode_steps if max_episode_steps is None else int(max_episode_steps)
         self.slots = self.scenario.random.n_obstacles[1] if self.scenario.randomised else len(first.obstacles)
         self.action_delay = first.perturbations.action_delay
-        self._step_dynamics = batch_stepper(self.model)
+        self._threaded = self.num_threads > 1 and numba_available()  # the loops compiled for threads
+        self._step_dynamics = batch_stepper(self.model, parallel=self._threaded)
         self._rows: dict[int, dict[str, np.ndarray]] = {}
         # Barrier layouts (the v1 random scenarios) are drawn straight into the tables, many at once; env kwargs
         # that replace layout values take the spec path.
@@ -221,7 +222,7 @@ class AUVVectorEnv(VectorEnv):
         if not isinstance(kind, (EventTriggeredObservation, OracleObservation, SonarObservation)):
             raise TypeError(f"no batched version of observation type {type(kind).__name__}")
         self._blind = getattr(kind, "blind", False)
-        kernels = vector_kernel_functions(parallel=self.num_threads > 1 and numba_available())
+        kernels = vector_kernel_functions(parallel=self._threaded)
         self._post_step, self._move_kernel = kernels["post_step"], kernels["move_obstacles"]
         self._put_barriers, self._scaled_noise = kernels["put_barrier_layouts"], kernels["scaled_noise"]
         self._zeros = np.zeros(n)  # the bearing std of sonar rays
@@ -290,7 +291,8 @@ class AUVVectorEnv(VectorEnv):
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(seeds[i])[0]
                 self._normals.forget(i)
-        self._reset_envs(indices, seeds, layout_seeds)
+        with kernel_threads(self.num_threads):
+            self._reset_envs(indices, seeds, layout_seeds)
         self._needs_reset[indices] = False
         if self._blind:
             blind_out(self._observations)
@@ -334,7 +336,7 @@ class AUVVectorEnv(VectorEnv):
         """Draw the barrier layouts of ``indices`` in one compiled call and write their tables directly, with
         the floats :func:`_layout_arrays` gives for their specs (no spec is built; a test compares both). The
         fields every layout of the scenario shares were written once, at construction."""
-        obstacles, scalars = draw_arrays(self.scenario.random, self.layout_seed[indices])
+        obstacles, scalars = draw_arrays(self.scenario.random, self.layout_seed[indices], parallel=self._threaded)
         s = self._static
         first = self.template.layout
         self._put_barriers(
@@ -348,6 +350,10 @@ class AUVVectorEnv(VectorEnv):
     # Step --------------------------------------------------------------------------------------------------
 
     def step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
+        with kernel_threads(self.num_threads):  # the compiled loops' thread count (any count: the same floats)
+            return self._step(actions)
+
+    def _step(self, actions: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, Any]]:
         commands = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, -1)
         if commands.shape[1] != 1:
             raise ValueError(f"actions must hold one rudder command per env, got shape {np.shape(actions)}")
@@ -432,8 +438,7 @@ class AUVVectorEnv(VectorEnv):
             observations=self._sonar_header if sonar else self._observations,
             keys=self._slot_keys,
         )
-        with kernel_threads(self.num_threads):
-            self._post_step(*arguments)
+        self._post_step(*arguments)
         if sonar:
             self._observations[rows, :4] = self._sonar_header[rows]
             self._observations[rows, 4:] = self._sonar(rows)
@@ -533,15 +538,18 @@ class AUVVectorEnv(VectorEnv):
             "layout_seed": self.layout_seed.copy(),
             "position": self.vehicle[:, :2].copy(),
             "heading": self.vehicle[:, 2].copy(),
-            "obstacle_distances": np.where(s["mask"], self.obstacle_distances, np.nan),
+            "obstacle_distances": self.obstacle_distances.copy(),  # NaN in padded slots (the kernel writes them)
         }
         if self.template._array_info:
             return self._array_info(info, terms)
         if terms:
             info["reward_terms"] = terms
-        if ended.any():
-            info["min_distance"] = np.where(ended[:, None], self.min_distances, np.nan)
-            info["min_clearance"] = info["min_distance"] - np.where(s["mask"], s["radius"], np.nan)
+        if ended.any():  # only the rows that ended (the kernel keeps NaN in padded slots)
+            minima = np.full_like(self.min_distances, np.nan)
+            clearance = np.full_like(self.min_distances, np.nan)
+            minima[ended] = self.min_distances[ended]
+            clearance[ended] = minima[ended] - s["radius"][ended]
+            info["min_distance"], info["min_clearance"] = minima, clearance
             info["_min_distance"] = info["_min_clearance"] = ended
         return info
 

@@ -35,9 +35,9 @@ from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
 from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, target_reward
 
 prange = range
-"""The loop over sub-envs in :func:`post_step`: ``range`` as plain Python and in the serial compilation,
-``numba.prange`` where :func:`auvbench.accel.vector_kernel_functions` compiles it for threads (``parallel=True``;
-each sub-env's row is computed alone, so any thread count gives the same floats)."""
+"""The loops over sub-envs of :func:`post_step` and :func:`remus100_substep`: ``range`` as plain Python and in the
+serial compilation, ``numba.prange`` where :mod:`auvbench.accel` compiles them for threads (``parallel=True``); each
+sub-env is computed alone, so any thread count gives the same floats."""
 
 EQUATIONS = (
     "cruise_state",
@@ -499,7 +499,7 @@ def remus100_substep(state: np.ndarray, n: int, h: float, lag_half: float, lag_f
     """One RK4 substep of ``remus100.step_kernel`` for the ``n`` columns of ``state`` (rows: ``STATE_ROWS``)."""
     half_h = 0.5 * h
     sixth_h = h / 6.0
-    for i in range(n):
+    for i in prange(n):
         u = state[3, i]
         v = state[4, i]
         r = state[5, i]

@@ -251,13 +251,13 @@ def test_threads_give_the_floats_of_one_thread(name, kwargs):
     rewards, flags, info arrays) equals the one-thread env's bit for bit, through autoresets into fresh layouts."""
     if not auvbench.accel.numba_available() or auvbench.accel.thread_limit() < 2:
         pytest.skip("needs numba and 2 threads")
-    one, two = AUVVectorEnv(64, name, **kwargs), AUVVectorEnv(64, name, num_threads=2, **kwargs)
+    one, two = AUVVectorEnv(61, name, **kwargs), AUVVectorEnv(61, name, num_threads=2, **kwargs)
     assert two._post_step is not one._post_step
     for x, y in zip(one.reset(seed=3), two.reset(seed=3)):
         _assert_same(x, y)
     rng = np.random.default_rng(1)
     for _ in range(250):
-        actions = rng.uniform(-1.0, 1.0, (64, 1))
+        actions = rng.uniform(-1.0, 1.0, (61, 1))  # 61: SIMD remainders and uneven thread chunks
         for x, y in zip(one.step(actions), two.step(actions)):
             _assert_same(x, y)
     np.testing.assert_array_equal(one.layout_seed, two.layout_seed)

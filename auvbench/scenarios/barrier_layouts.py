@@ -381,19 +381,27 @@ def layout_kernel(p: np.ndarray, u: np.ndarray, obstacles: np.ndarray, scalars: 
     scalars[8] = count
 
 
+prange = range
+"""The loop over seeds of :func:`layout_batch`: ``range``, or ``numba.prange`` where
+:func:`auvbench.accel.compiled_layout_batch` compiles it for threads (each layout is drawn alone: the same floats)."""
+
+
 def layout_batch(p: np.ndarray, seeds: np.ndarray, obstacles: np.ndarray, scalars: np.ndarray) -> None:
     """:func:`layout_kernel` for the layout of every seed of ``seeds`` (int64, >= 0) into the rows of
     ``obstacles`` and ``scalars``, each from the :func:`uniforms` of its seed."""
-    u = np.empty(DRAWS_PER_LAYOUT)
-    for i in range(seeds.shape[0]):
+    for i in prange(seeds.shape[0]):
+        u = np.empty(DRAWS_PER_LAYOUT)
         counter = np.uint64(seeds[i]) * _DRAWS
         for k in range(DRAWS_PER_LAYOUT):
             u[k] = splitmix_uniform(counter + np.uint64(k))
         layout_kernel(p, u, obstacles[i], scalars[i])
 
 
-def draw_arrays(config: BarrierLayoutConfig, seeds: np.ndarray | list[int]) -> tuple[np.ndarray, np.ndarray]:
-    """The kernel's ``(obstacles, scalars)`` for every seed: shapes ``(n, max obstacles, 10)`` and ``(n, 9)``."""
+def draw_arrays(
+    config: BarrierLayoutConfig, seeds: np.ndarray | list[int], parallel: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """The kernel's ``(obstacles, scalars)`` for every seed: shapes ``(n, max obstacles, 10)`` and ``(n, 9)``;
+    ``parallel``: the seeds spread over numba's threads (the same floats; each layout is drawn alone)."""
     seed_array = np.asarray(seeds, dtype=np.int64).reshape(-1)
     if (seed_array < 0).any():
         raise ValueError(f"layout seeds must be >= 0, got {seed_array[seed_array < 0][0]}")
@@ -401,7 +409,7 @@ def draw_arrays(config: BarrierLayoutConfig, seeds: np.ndarray | list[int]) -> t
     scalars = np.zeros((len(seed_array), len(SCALAR_COLUMNS)))
     from auvbench.accel import compiled_layout_batch  # numba, where it is there, compiles the same function
 
-    compiled_layout_batch()(config.kernel_parameters, seed_array, obstacles, scalars)
+    compiled_layout_batch(parallel)(config.kernel_parameters, seed_array, obstacles, scalars)
     return obstacles, scalars
 
 
