@@ -39,6 +39,7 @@ from auvbench.dynamics.state import wrap_angle_array
 
 ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
 KERNELS = ("post_step", "move_obstacles", "put_barrier_layouts", "scaled_noise")  # the loops of auvbench.vector_kernels
+_THREADED = ("post_step", "move_obstacles")  # those compiled with parallel=True for num_threads > 1
 
 # The hot-path functions of each model module, callees first.
 _HOT_PATHS: dict[str, tuple[types.ModuleType, tuple[str, ...]]] = {
@@ -240,9 +241,9 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
     and different in the last bit of about 0.6% of distances (the batched env, whose vectorised dynamics differ
     from the scalar kernel by about 1e-14 anyway).
 
-    ``parallel``: ``post_step`` compiled with ``parallel=True``, its loop over sub-envs spread over numba's
-    threads (``AUVVectorEnv(num_threads=...)``); each sub-env is computed alone, so the floats are the serial
-    compilation's. Without numba both options return the plain-Python loops."""
+    ``parallel``: ``post_step`` and ``move_obstacles`` compiled with ``parallel=True``, their loops over sub-envs
+    on numba's threads (``AUVVectorEnv(num_threads=...)``); each sub-env is computed alone, so the floats are the
+    serial compilation's. Without numba both options return the plain-Python loops."""
     from auvbench import exact_hypot, perception, reward, vector_kernels
     from auvbench.dynamics import models
 
@@ -265,7 +266,7 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
     suffix = "_parallel" if parallel else ""
     for name in names:
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}{suffix}")
-        module_globals[name] = numba.njit(cache=True, parallel=parallel and name == "post_step")(clone)
+        module_globals[name] = numba.njit(cache=True, parallel=parallel and name in _THREADED)(clone)
     return {name: module_globals[name] for name in KERNELS}
 
 

@@ -35,9 +35,9 @@ from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
 from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, target_reward
 
 prange = range
-"""The loops over sub-envs of :func:`post_step` and :func:`remus100_substep`: ``range`` as plain Python and in the
-serial compilation, ``numba.prange`` where :mod:`auvbench.accel` compiles them for threads (``parallel=True``); each
-sub-env is computed alone, so any thread count gives the same floats."""
+"""The loops over sub-envs of :func:`post_step`, :func:`move_obstacles` and :func:`remus100_substep`: ``range`` as
+plain Python and in the serial compilation, ``numba.prange`` where :mod:`auvbench.accel` compiles them for threads
+(``parallel=True``); each sub-env is computed alone, so any thread count gives the same floats."""
 
 EQUATIONS = (
     "cruise_state",
@@ -264,7 +264,7 @@ def move_obstacles(
 ) -> None:
     """``world.scripted_obstacle_velocity`` and ``World.move_obstacles`` for every moving obstacle."""
     n_envs, n_slots = moving.shape
-    for i in range(n_envs):
+    for i in prange(n_envs):
         for j in range(n_slots):
             if not moving[i, j]:
                 continue
