@@ -117,7 +117,7 @@ def targets(quick: bool, training: bool, rounds: int) -> list[Target]:
     if threads > 1:
         rows += [
             Target(
-                f"2. the same, cold, num_threads={threads} (the kernel's loop over sub-envs on {threads} threads)",
+                f"2. the same, cold, num_threads={threads} (the compiled loops over sub-envs on {threads} threads)",
                 f"{env_id} x1024 native",
                 f"{wl.PEER_ENV} x64 SyncVectorEnv",
                 lambda env_id=env_id: wl.vector_env(
