@@ -76,7 +76,8 @@ def check_num_threads(num_threads: Any) -> int:
     """``num_threads`` as an int from 1 to :func:`thread_limit`, or a one-line ValueError naming the limit."""
     limit = thread_limit()
     if isinstance(num_threads, bool) or not isinstance(num_threads, (int, np.integer)) or not 1 <= num_threads <= limit:
-        raise ValueError(f"num_threads must be an int from 1 to {limit} (NUMBA_NUM_THREADS), got {num_threads!r}")
+        source = "NUMBA_NUM_THREADS" if numba_available() else "the CPU count"
+        raise ValueError(f"num_threads must be an int from 1 to {limit} ({source}), got {num_threads!r}")
     return int(num_threads)
 
 

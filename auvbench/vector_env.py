@@ -133,9 +133,11 @@ class AUVVectorEnv(VectorEnv):
         scenario: a registered scenario name (or :class:`~auvbench.scenarios.Scenario`).
         max_episode_steps: truncation limit (the registration's, passed by ``make_vec``); default the layout's.
         autoreset_mode: ``"NextStep"`` (default) or ``"Disabled"`` (a :class:`gymnasium.vector.AutoresetMode`).
-        num_threads: threads for the per-sub-env loop of events, reward and observation (numba's; default 1,
-            which leaves the other cores to the learner). Any count gives the same floats; without numba the
-            loop runs in plain Python on one thread whatever the count.
+        num_threads: threads for the compiled loops over sub-envs (numba's; default 1, which leaves the other
+            cores to the learner). Any count gives the same floats; without numba the loops run in plain Python
+            on one thread whatever the count. More than 1 starts numba's threading layer: where that is GNU
+            OpenMP (numba's choice on Linux without TBB), the process must not fork afterwards; start worker
+            processes with "spawn" or "forkserver" (SB3's SubprocVecEnv default), or ``pip install tbb``.
         **kwargs: the :class:`~auvbench.env.AUVEnv` kwargs (dynamics, observation, reward, perturbations...).
     """
 
@@ -178,7 +180,6 @@ class AUVVectorEnv(VectorEnv):
         self.slots = self.scenario.random.n_obstacles[1] if self.scenario.randomised else len(first.obstacles)
         self.action_delay = first.perturbations.action_delay
         self._threaded = self.num_threads > 1 and numba_available()  # the loops compiled for threads
-        self._step_dynamics = batch_stepper(self.model, parallel=self._threaded)
         self._rows: dict[int, dict[str, np.ndarray]] = {}
         # Barrier layouts (the v1 random scenarios) are drawn straight into the tables, many at once; env kwargs
         # that replace layout values take the spec path.
@@ -192,15 +193,9 @@ class AUVVectorEnv(VectorEnv):
         row = self._row(first)
         self._float_fields = [name for name in _STATIC_FIELDS if row[name].dtype != bool]
         self._bool_fields = [name for name in _STATIC_FIELDS if row[name].dtype == bool]
+        self._field_shapes = {name: row[name].shape for name in _STATIC_FIELDS}
         self._float_table = np.zeros((n, sum(row[name].size for name in self._float_fields)))
         self._bool_table = np.zeros((n, sum(row[name].size for name in self._bool_fields)), dtype=bool)
-        self._static: dict[str, np.ndarray] = {}
-        for table, names in ((self._float_table, self._float_fields), (self._bool_table, self._bool_fields)):
-            offset = 0
-            for name in names:
-                size = row[name].size
-                self._static[name] = table[:, offset : offset + size].reshape(n, *row[name].shape)
-                offset += size
         self.vehicle = np.zeros((n, 7))
         self.obstacle_positions = np.full((n, k, 2), _FAR)
         self.obstacle_velocities = np.zeros((n, k, 2))
@@ -210,8 +205,7 @@ class AUVVectorEnv(VectorEnv):
         self.target_distance = np.zeros(n)  # rho_t after the last step, m
         self._approach = np.zeros(n)  # rho_t before the last step less after it, m
         self._flags = np.zeros((n, 4), dtype=bool)  # the kernel's: collision, out of bounds, success, entered unsafe
-        # Inside the target circle is "success" here; info's is_success also needs no collision.
-        self.collision, self.out_of_bounds, self.success = self._flags[:, 0], self._flags[:, 1], self._flags[:, 2]
+        self._make_views()
         self._observations = np.zeros((n, *self.single_observation_space.shape), dtype=np.float32)
         self.min_distances = np.full((n, k), _FAR)
         self.steps = np.zeros(n, dtype=np.int64)
@@ -222,9 +216,7 @@ class AUVVectorEnv(VectorEnv):
         if not isinstance(kind, (EventTriggeredObservation, OracleObservation, SonarObservation)):
             raise TypeError(f"no batched version of observation type {type(kind).__name__}")
         self._blind = getattr(kind, "blind", False)
-        kernels = vector_kernel_functions(parallel=self._threaded)
-        self._post_step, self._move_kernel = kernels["post_step"], kernels["move_obstacles"]
-        self._put_barriers, self._scaled_noise = kernels["put_barrier_layouts"], kernels["scaled_noise"]
+        self._bind_compiled()
         self._zeros = np.zeros(n)  # the bearing std of sonar rays
         if self._draws_barriers:  # the fields every barrier layout of this scenario shares, from the first's row
             for name in ("target_radius", "arena", "target_scale", "spans", "diagonal", "sensor_range", "range_std",
@@ -239,6 +231,43 @@ class AUVVectorEnv(VectorEnv):
         self._sonar_angles = (
             np.asarray(self.observation_type._angles) if isinstance(self.observation_type, SonarObservation) else None
         )
+
+    def _make_views(self) -> None:
+        """``self._static``: named views of the columns of the float and bool tables; ``collision``,
+        ``out_of_bounds`` and ``success``: views of the kernel's flags (inside the target circle is "success"
+        here; info's is_success also needs no collision)."""
+        self._static: dict[str, np.ndarray] = {}
+        for table, names in ((self._float_table, self._float_fields), (self._bool_table, self._bool_fields)):
+            offset = 0
+            for name in names:
+                shape = self._field_shapes[name]
+                size = math.prod(shape)
+                self._static[name] = table[:, offset : offset + size].reshape(self.num_envs, *shape)
+                offset += size
+        self.collision, self.out_of_bounds, self.success = self._flags[:, 0], self._flags[:, 1], self._flags[:, 2]
+
+    def _bind_compiled(self) -> None:
+        """The dynamics and the loops of :mod:`auvbench.vector_kernels`, compiled for one thread or for threads."""
+        self._step_dynamics = batch_stepper(self.model, parallel=self._threaded)
+        kernels = vector_kernel_functions(parallel=self._threaded)
+        self._post_step, self._move_kernel = kernels["post_step"], kernels["move_obstacles"]
+        self._put_barriers, self._scaled_noise = kernels["put_barrier_layouts"], kernels["scaled_noise"]
+
+    _VIEWS = ("_static", "collision", "out_of_bounds", "success")
+    _COMPILED = ("_step_dynamics", "_post_step", "_move_kernel", "_put_barriers", "_scaled_noise")
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickling and ``copy.deepcopy``: everything but the views of the tables and flags (a copied view would
+        no longer see its table) and the compiled functions, which :meth:`__setstate__` rebuilds."""
+        state = self.__dict__.copy()
+        for name in (*self._VIEWS, *self._COMPILED):
+            del state[name]
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._make_views()
+        self._bind_compiled()
 
     # Layouts -----------------------------------------------------------------------------------------------
 

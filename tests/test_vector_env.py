@@ -272,9 +272,38 @@ def _assert_same(x, y) -> None:
         np.testing.assert_array_equal(x, y)
 
 
+@pytest.mark.parametrize("num_threads", [1, 2])
+@pytest.mark.parametrize("copy_env", ["pickle", "deepcopy"])
+def test_a_copy_taken_mid_episode_steps_as_the_original(copy_env, num_threads):
+    """Pickling and deep-copying rebuild the views of the tables and flags and the compiled functions (a copied
+    view would stop seeing its table: the copy's episodes would never end); the copy then steps as the original,
+    through terminations and autoresets into fresh layouts."""
+    import copy
+    import pickle
+
+    if num_threads > auvbench.accel.thread_limit():
+        pytest.skip("needs 2 threads")
+    env = AUVVectorEnv(16, "RandomDynamicHard-v3", num_threads=num_threads)
+    env.reset(seed=5)
+    rng = np.random.default_rng(2)
+    for _ in range(40):
+        env.step(rng.uniform(-1.0, 1.0, (16, 1)))
+    twin = pickle.loads(pickle.dumps(env)) if copy_env == "pickle" else copy.deepcopy(env)
+    assert np.shares_memory(twin.collision, twin._flags) and np.shares_memory(twin._static["mask"], twin._bool_table)
+    ended = 0
+    for _ in range(200):
+        actions = rng.uniform(-1.0, 1.0, (16, 1))
+        for x, y in zip(env.step(actions), twin.step(actions)):
+            _assert_same(x, y)
+        ended += int(np.sum(env._needs_reset))
+    assert ended > 0  # the comparison went through episode ends
+    np.testing.assert_array_equal(env.layout_seed, twin.layout_seed)
+
+
 @pytest.mark.parametrize("bad", [0, -1, 1.5, True, "2", 10_000])
 def test_a_bad_thread_count_is_refused_in_one_line(bad):
-    with pytest.raises(ValueError, match=r"num_threads must be an int from 1 to \d+ \(NUMBA_NUM_THREADS\), got"):
+    limit = r"\d+ \((NUMBA_NUM_THREADS|the CPU count)\)"
+    with pytest.raises(ValueError, match=rf"^num_threads must be an int from 1 to {limit}, got .+$"):
         AUVVectorEnv(2, "SingleObstacle", num_threads=bad)
 
 
