@@ -134,10 +134,11 @@ class AUVVectorEnv(VectorEnv):
         max_episode_steps: truncation limit (the registration's, passed by ``make_vec``); default the layout's.
         autoreset_mode: ``"NextStep"`` (default) or ``"Disabled"`` (a :class:`gymnasium.vector.AutoresetMode`).
         num_threads: threads for the compiled loops over sub-envs (numba's; default 1, which leaves the other
-            cores to the learner). Any count gives the same floats; without numba the loops run in plain Python
-            on one thread whatever the count. More than 1 starts numba's threading layer: where that is GNU
-            OpenMP (numba's choice on Linux without TBB), the process must not fork afterwards; start worker
-            processes with "spawn" or "forkserver" (SB3's SubprocVecEnv default), or ``pip install tbb``.
+            cores to the learner; more pays only on free cores, see docs/speed.md). Any count gives the same
+            floats; without numba the loops run in plain Python on one thread whatever the count. More than 1
+            starts numba's threading layer: where that is GNU OpenMP (numba's choice on Linux without TBB), the
+            process must not fork afterwards; start worker processes with "spawn" or "forkserver" (SB3's
+            SubprocVecEnv default), or ``pip install tbb``.
         **kwargs: the :class:`~auvbench.env.AUVEnv` kwargs (dynamics, observation, reward, perturbations...).
     """
 
