@@ -165,6 +165,17 @@ def _clone(function: Any, module_globals: dict[str, Any], qualname: str) -> type
     return clone
 
 
+def _clone_globals(module: types.ModuleType, parallel: bool) -> tuple[dict[str, Any], str]:
+    """A copy of ``module``'s globals for the clones numba compiles, its ``prange`` numba's where ``parallel``, and
+    the suffix that names those clones apart (numba caches compiled code by name)."""
+    import numba
+
+    module_globals = dict(vars(module))
+    if parallel:
+        module_globals["prange"] = numba.prange
+    return module_globals, "_parallel" if parallel else ""
+
+
 def _reference_cases(model: VehicleModel) -> list[tuple]:
     """Inputs that visit both cross-flow branches, saturation, a current and heading wrap-around."""
     p = model.params
@@ -259,12 +270,9 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
     modules = (vector_kernels, perception, reward, exact_hypot, models)
     sources = "".join(inspect.getsource(module) for module in modules)
     digest = hashlib.sha1(sources.encode()).hexdigest()[:12] + ("_exact" if exact else "")
-    module_globals = dict(vars(vector_kernels))
+    module_globals, suffix = _clone_globals(vector_kernels, parallel)
     if exact:
         module_globals["hypot"] = _compiled_hypot(digest)
-    if parallel:
-        module_globals["prange"] = numba.prange
-    suffix = "_parallel" if parallel else ""
     for name in names:
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}{suffix}")
         module_globals[name] = numba.njit(cache=True, parallel=parallel and name in _THREADED)(clone)
@@ -329,10 +337,7 @@ def compiled_layout_batch(parallel: bool = False) -> Callable[..., None]:
         return python_layout_batch
     import numba
 
-    module_globals = dict(vars(barrier_layouts))
-    if parallel:
-        module_globals["prange"] = numba.prange
-    suffix = "_parallel" if parallel else ""
+    module_globals, suffix = _clone_globals(barrier_layouts, parallel)
     for name in ("_draw", "splitmix_uniform", "straight_path_y", "layout_kernel"):
         function = getattr(barrier_layouts, name)
         module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name + suffix))
@@ -392,14 +397,11 @@ def _compiled_substep(parallel: bool = False) -> Callable[..., None] | None:
 
     from auvbench import vector_kernels
 
-    module_globals = dict(vars(vector_kernels))
-    if parallel:
-        module_globals["prange"] = numba.prange
+    module_globals, suffix = _clone_globals(vector_kernels, parallel)
     for name in ("exp_neg", "rotate", "remus100_derivatives"):
         function = getattr(vector_kernels, name)
         module_globals[name] = numba.njit(inline="always", error_model="numpy")(_clone(function, module_globals, name))
-    name = "remus100_substep" + ("_parallel" if parallel else "")
-    substep = _clone(vector_kernels.remus100_substep, module_globals, name)
+    substep = _clone(vector_kernels.remus100_substep, module_globals, "remus100_substep" + suffix)
     return numba.njit(cache=True, error_model="numpy", parallel=parallel)(substep)
 
 

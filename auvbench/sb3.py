@@ -66,7 +66,7 @@ def make_vec_env(
         (``.monitor.csv`` appended unless the name ends in ``monitor.csv``); None: records in the infos only.
     :param override_existing: start ``monitor_file`` anew (False: append to it, as a resumed run does).
     :param env_kwargs: the env's keyword arguments (``observation="oracle"``, ...), and the batched env's
-        ``num_threads`` (threads for its per-sub-env loop; the same floats on any count).
+        ``num_threads`` (threads for its compiled loops; the same floats on any count).
     """
     venv = AUVBatchVecEnv(env_id, n_envs, monitor_file=monitor_file, override_existing=override_existing, **env_kwargs)
     if seed is not None:
