@@ -16,12 +16,14 @@ metrics):
    closest obstacle's surface, takes its place, larger is better too. A task is one scenario, so all its
    entries are ranked by the same quantities;
 3. ``median_steps_to_convergence``, fewer is better, never-converged last.
-Entries equal on all three share a rank (1, 2, 2, 4). Only verified entries are ranked: an entry whose
-re-evaluation disagrees (or that was built without verification) is listed with ``rank: null`` and its
-reason, and ``check`` (what CI runs) fails on it. Every registered version is its own task (the frozen v0
-random scenarios are ranked beside v1, v2 and v3); entries of a version no longer registered are ``retired``: kept,
-listed apart, not ranked. The same agent file (sha256) may appear in one submission per scenario
-version only.
+Entries equal on all three share a rank (1, 2, 2, 4). Only verified entries are ranked, and on the numbers of
+their re-evaluation (equal to the claim within the verification's tolerance, so a claim nudged within it gains
+nothing). An entry whose re-evaluation disagrees (or that was built without verification) is listed with
+``rank: null`` and its reason, and ``check`` (what CI runs) fails on it; ``check`` accepts another machine's
+trajectory values within the tolerance and no other difference (:func:`stale_outputs`). Every registered
+version is its own task (the frozen v0 random scenarios are ranked beside v1, v2 and v3); entries of a version no
+longer registered are ``retired``: kept, listed apart, not ranked. The same agent file (sha256) may appear in
+one submission per scenario version only.
 """
 
 from __future__ import annotations
@@ -48,7 +50,7 @@ from auvbench.leaderboard.validate import (
     registered_scenarios,
     validate_submission,
 )
-from auvbench.leaderboard.verify import Evaluator, Verification, verify_submission
+from auvbench.leaderboard.verify import EXACT, Evaluator, Verification, compare, verify_submission
 from auvbench.statistics import mean_with_ci
 
 SUBMISSIONS_DIR = "leaderboard/submissions"
@@ -163,9 +165,15 @@ def detection_rate(per_agent: list[Mapping[str, Any]]) -> float:
 
 
 def make_entry(submission: ValidSubmission, verification: Verification | None) -> dict[str, Any]:
-    """The leaderboard entry of a validated submission (fields in leaderboard.schema.json)."""
+    """The leaderboard entry of a validated submission (fields in leaderboard.schema.json). A verified entry's
+    numbers are the re-evaluation's (equal to the claim within the tolerance of :mod:`.verify`): a claim nudged
+    within that tolerance shows and ranks as what the agents really do."""
     data, result = submission.data, submission.result
-    metrics = result["metrics"]
+    verified = verification is not None and verification.verified
+    scored = result
+    if verification is not None and verification.verified and verification.recomputed is not None:
+        scored = verification.recomputed
+    metrics, per_agent = scored["metrics"], scored["per_agent"]
     version = result["scenario"]["version"]
     return {
         "submission": {"path": submission.rel_path, "sha256": submission.sha256},
@@ -189,10 +197,10 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
         "metrics": {
             "n_runs": metrics["n_runs"],
             "success_count": metrics["success_count"],
-            "final_success_per_run": [round(float(agent["final_success"]), 6) for agent in result["per_agent"]],
-            "mean_final_success": mean_final_success(result["per_agent"]),
-            "mean_final_success_ci95": mean_final_success_ci95(result["per_agent"]),
-            "detection_rate": detection_rate(result["per_agent"]),
+            "final_success_per_run": [round(float(agent["final_success"]), 6) for agent in per_agent],
+            "mean_final_success": mean_final_success(per_agent),
+            "mean_final_success_ci95": mean_final_success_ci95(per_agent),
+            "detection_rate": detection_rate(per_agent),
             "mean_min_distance": metrics["mean_min_distance"],
             "min_distance": min_distance(metrics["mean_min_distance"]),
             "mean_min_clearance": metrics["mean_min_clearance"],
@@ -206,7 +214,7 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
         "submitter": data["submitter"],
         "date": data["date"],
         "links": data.get("links", []),
-        "verified": verification is not None and verification.verified,
+        "verified": verified,
         "verification": NOT_VERIFIED if verification is None else verification.summary(),
         "training_audit": submission.training_audit,
     }
@@ -341,7 +349,17 @@ def unverified(leaderboard: Mapping[str, Any]) -> list[str]:
 
 
 def stale_outputs(root: Path, outputs: Mapping[str, str]) -> list[str]:
-    """One line per generated file whose committed text differs from ``outputs``."""
+    """One line per generated file whose committed text is not what ``build`` gives (``outputs``).
+
+    The document holds re-evaluated numbers, and a re-evaluation on another CPU family moves the trajectory values
+    by up to about 1e-4 (:mod:`.verify`). A committed document therefore passes when it is in ``build``'s stable
+    form and agrees with the rebuilt one within the verification's tolerances (every rank, count, rate, string,
+    path and hash exactly); the README table and the page must then be exactly what ``build`` renders from it."""
+    committed = _committed_document(root)
+    if committed is not None and committed != json.loads(outputs[LEADERBOARD_JSON]):
+        rebuilt = json.loads(outputs[LEADERBOARD_JSON])
+        if not compare(committed, rebuilt, EXACT, "leaderboard", skipped=frozenset()):
+            outputs = {**render_outputs(root, committed), LEADERBOARD_JSON: dump_json(committed)}
     problems = []
     for rel, text in outputs.items():
         path = Path(root) / rel
@@ -350,6 +368,15 @@ def stale_outputs(root: Path, outputs: Mapping[str, str]) -> list[str]:
         elif path.read_text(encoding="utf-8") != text:
             problems.append(f"{rel}: differs from what `python -m auvbench.leaderboard build` produces")
     return problems
+
+
+def _committed_document(root: Path) -> dict[str, Any] | None:
+    """The committed leaderboard document, or None where it is missing or not JSON (then stale as it stands)."""
+    try:
+        document = json.loads((Path(root) / LEADERBOARD_JSON).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return document if isinstance(document, dict) else None
 
 
 @dataclass(frozen=True)

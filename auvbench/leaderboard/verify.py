@@ -14,7 +14,9 @@ EPYC differed by up to 1.5e-4 in a per-episode minimum distance and 3.2e-5 in a 
 and success rate equal. Outcomes, counts and every rate the ranking reads stay within 2e-6.
 
 Booleans, strings, nulls, field names and list lengths must match exactly. A submission is ``verified``
-only when nothing differs; the file never says so itself.
+only when nothing differs; the file never says so itself. A verified entry shows and is ranked by the
+re-evaluated numbers (:attr:`Verification.recomputed`), not the claimed ones, so the tolerance is no room to
+move up the ranking.
 """
 
 from __future__ import annotations
@@ -75,11 +77,14 @@ is compared with :data:`TRAJECTORY`."""
 
 @dataclass(frozen=True)
 class Verification:
-    """The outcome of :func:`verify_submission`: ``verified`` and one line per differing value."""
+    """The outcome of :func:`verify_submission`: ``verified``, one line per differing value, and the
+    re-evaluated result block (None where nothing was re-evaluated), whose numbers a verified entry shows and is
+    ranked by: a claim nudged within the tolerance then gains nothing."""
 
     verified: bool
     differences: tuple[str, ...]
     tolerance: Tolerance
+    recomputed: Mapping[str, Any] | None = None
 
     def summary(self) -> str:
         if self.verified:
@@ -97,30 +102,33 @@ def _is_number(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool)
 
 
-def compare(claimed: Any, recomputed: Any, tolerance: Tolerance, where: str) -> list[str]:
+def compare(
+    claimed: Any, recomputed: Any, tolerance: Tolerance, where: str, skipped: frozenset[str] = FILE_KEYS
+) -> list[str]:
     """One line per value that differs between ``claimed`` and ``recomputed``, named by its JSON path.
 
-    File references (``path``/``sha256`` keys) are skipped: re-evaluation reads the files from their
-    place in the repository, which validation already matched against their sha256.
+    Keys in ``skipped`` are not compared; by default the file references (``path``/``sha256`` keys):
+    re-evaluation reads the files from their place in the repository, which validation already matched against
+    their sha256.
     """
     if isinstance(claimed, Mapping) and isinstance(recomputed, Mapping):
         lines = []
         for key in sorted(set(claimed) | set(recomputed)):
-            if key in FILE_KEYS:
+            if key in skipped:
                 continue
             if key not in recomputed:
                 lines.append(f"{where}.{key}: claimed {claimed[key]!r}, the evaluator gives no such field")
             elif key not in claimed:
                 lines.append(f"{where}.{key}: missing; re-evaluated {recomputed[key]!r}")
             else:
-                lines += compare(claimed[key], recomputed[key], tolerance, f"{where}.{key}")
+                lines += compare(claimed[key], recomputed[key], tolerance, f"{where}.{key}", skipped)
         return lines
     if isinstance(claimed, list) and isinstance(recomputed, list):
         if len(claimed) != len(recomputed):
             return [f"{where}: claimed {len(claimed)} values, re-evaluated {len(recomputed)}"]
         lines = []
         for index, (a, b) in enumerate(zip(claimed, recomputed, strict=True)):
-            lines += compare(a, b, tolerance, f"{where}[{index}]")
+            lines += compare(a, b, tolerance, f"{where}[{index}]", skipped)
         return lines
     if _is_number(claimed) and _is_number(recomputed):
         both_int = isinstance(claimed, int) and isinstance(recomputed, int)
@@ -154,7 +162,7 @@ def verify_submission(submission: ValidSubmission, root: Path, evaluator: Evalua
     differences = []
     for block in COMPARED_BLOCKS:
         differences += compare(claimed[block], recomputed.get(block), tolerance, block)
-    return Verification(verified=not differences, differences=tuple(differences), tolerance=tolerance)
+    return Verification(not differences, tuple(differences), tolerance, recomputed)
 
 
 def reevaluate(result: Mapping[str, Any], root: Path) -> dict[str, Any]:

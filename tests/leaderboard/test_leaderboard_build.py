@@ -271,6 +271,62 @@ def test_verification_by_an_evaluator_sets_verified(repo, make_submission):
     assert edited["verification"] == "not verified: metrics.success_count: claimed 2, re-evaluated 1"
 
 
+def _moved_by(offset: float, who: str = ""):
+    """An evaluator that gives the claim with the trajectory values ``mean_min_distance`` and
+    ``mean_min_clearance`` moved by ``offset`` (for the submission whose agents' paths hold ``who``): a claim
+    nudged within the verification's 1e-3, or another CPU's last float bits."""
+
+    def evaluator(result, root):
+        recomputed = copy.deepcopy(dict(result))
+        if who in result["agents"][0]["path"]:
+            metrics = recomputed["metrics"]
+            metrics["mean_min_distance"] = [d + offset for d in metrics["mean_min_distance"]]
+            metrics["mean_min_clearance"] += offset
+        return recomputed
+
+    return evaluator
+
+
+def test_a_claim_nudged_within_the_tolerance_gains_no_rank(repo, make_submission):
+    """Two entries tied on success and steps: one claims 0.99 mm more distance than its agents give. It
+    verifies (trajectory values agree within 1e-3), but shows and ranks by the re-evaluated distance: a tie."""
+    make_submission("Honest", success_count=2, mean_min_distance=[4.0], median_steps_to_convergence=3000.0)
+    make_submission("Nudged", success_count=2, mean_min_distance=[4.00099], median_steps_to_convergence=3000.0)
+    entries = build_leaderboard(repo, REGISTRY, _moved_by(-0.00099, "nudged"))["entries"]
+    by_name = {entry["method"]["name"]: entry for entry in entries}
+    assert by_name["Nudged"]["verified"] is True
+    assert by_name["Nudged"]["metrics"]["min_distance"] == pytest.approx(4.0, abs=1e-12)
+    assert by_name["Nudged"]["metrics"]["mean_min_clearance"] == pytest.approx(3.0 - 0.00099)
+    assert [by_name[name]["rank"] for name in ("Honest", "Nudged")] == [1, 1]  # 4.0 m each
+    claimed = {e["method"]["name"]: e["rank"] for e in build_leaderboard(repo, REGISTRY, reproduces)["entries"]}
+    assert claimed == {"Honest": 2, "Nudged": 1}  # what ranking on the claim gave
+
+
+def test_check_takes_another_cpus_trajectory_floats_but_no_other_difference(repo, make_submission):
+    make_submission("Bravo")
+    write_outputs(repo, plan(repo, REGISTRY, reproduces).outputs)
+    another_cpu = plan(repo, REGISTRY, _moved_by(1.5e-4)).outputs
+    assert another_cpu[LEADERBOARD_JSON] != (repo / LEADERBOARD_JSON).read_text()
+    assert stale_outputs(repo, another_cpu) == []
+    assert stale_outputs(repo, plan(repo, REGISTRY, _moved_by(2e-3)).outputs) == [  # beyond 1e-3: not verified
+        "leaderboard/leaderboard.json: differs from what `python -m auvbench.leaderboard build` produces",
+        "leaderboard/README.md: differs from what `python -m auvbench.leaderboard build` produces",
+        "leaderboard/index.html: differs from what `python -m auvbench.leaderboard build` produces",
+    ]
+    path = repo / LEADERBOARD_JSON
+    committed = path.read_text()
+    path.write_text(committed.replace('"rank": 1', '"rank": 2'))
+    assert stale_outputs(repo, another_cpu) == [
+        "leaderboard/leaderboard.json: differs from what `python -m auvbench.leaderboard build` produces",
+    ]
+    path.write_text(committed)
+    readme = repo / README
+    readme.write_text(readme.read_text().replace("| Bravo |", "| Bravo (best) |"))
+    assert stale_outputs(repo, another_cpu) == [  # the table must render from the committed document
+        "leaderboard/README.md: differs from what `python -m auvbench.leaderboard build` produces",
+    ]
+
+
 def test_write_atomic_replaces_whole_files_only(tmp_path, monkeypatch):
     target = tmp_path / "leaderboard.json"
     write_atomic(target, "old\n")
