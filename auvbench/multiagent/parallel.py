@@ -15,7 +15,8 @@ from auvbench.env import AUVEnv, rudder_fraction, step_info
 from auvbench.multiagent import obstacles
 from auvbench.multiagent.routes import auv_layouts
 from auvbench.reward import TERM_NAMES, reward_terms, total_reward
-from auvbench.scenarios import TRAIN_SEEDS, Motion, Scenario, ScenarioSpec
+from auvbench.scenarios import TRAIN_SEEDS, Motion, RandomLayoutConfig, Scenario, ScenarioSpec
+from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig
 from auvbench.world import World
 
 
@@ -32,16 +33,21 @@ class AUVParallelEnv(ParallelEnv):
 
     ## Agents
     ``possible_agents`` is fixed per scenario: ``auv_0 .. auv_{n_auvs-1}``, then ``obstacle_0 .. obstacle_{m-1}``
-    with ``m`` the number of moving obstacles of a fixed scenario, or the family's largest obstacle count (6) for the
-    random dynamic scenarios. A random layout with fewer moving obstacles starts with the first ones only; the others
-    never enter ``agents`` (PettingZoo allows ``agents`` to be a subset of ``possible_agents``). Static obstacles are
-    never agents. With ``obstacle_agents=False`` the moving obstacles stay scripted inside the env and only the AUVs
-    are agents.
+    with ``m`` the number of moving obstacles of a fixed scenario, or the most moving obstacles a layout of a random
+    family can hold: ``n_movers`` for the barrier families (v1 to v3: 1 for RandomDynamic and RandomDynamicHard, 0
+    for the static ones; every layout has exactly that many, so ``agents`` starts as ``possible_agents``), the
+    largest obstacle count (6, each of which may move) for RandomDynamic-v0 and RandomDynamicHard-v0. ``obstacle_k``
+    is the layout's k-th moving obstacle in obstacle order (``info["obstacle_index"]`` gives its index among all
+    the obstacles). A v0 layout with fewer moving obstacles starts with the first ones only; the others never enter
+    ``agents`` (PettingZoo allows ``agents`` to be a subset of ``possible_agents``). Static obstacles are never
+    agents. With ``obstacle_agents=False`` the moving obstacles stay scripted inside the env and only the AUVs are
+    agents.
 
     ## Action Space
     AUVs: the single-agent action, ``Box(-1, 1, (1,), float32)`` (rudder command / delta_max). Obstacles:
     ``Box(-b, b, (2,), float32)``, the velocity ``[v_x, v_y]`` in m/s, clipped by norm to the obstacle's own speed;
-    ``b`` is that speed for a fixed scenario and the family's top speed (0.8 m/s) for the random ones.
+    ``b`` is that speed for a fixed scenario and the family's top speed for the random ones (0.8 m/s for v0; the
+    movers' 0.5 m/s for RandomDynamic-v1 to -v3, 0.4 m/s for RandomDynamicHard-v1 to -v3).
 
     ## Observation Space
     AUVs: the single-agent observation (``observation=`` mode; the other AUVs enter the obstacle slots like any
@@ -74,6 +80,10 @@ class AUVParallelEnv(ParallelEnv):
 
     ## Version History
     * v0: initial release (auvbench 0.1.0).
+    * fix (after auvbench 0.4.0): on the barrier families (v1 to v3) ``possible_agents`` holds one obstacle agent per
+      mover (``n_movers``); it held one per obstacle of the largest layout (27 on RandomDynamic-v3), of which only
+      ``obstacle_0`` ever entered an episode, and SuperSuit's vector env failed at reset with "environment has
+      agent death". Episodes (agents, spaces, steps) are unchanged, and so is every v0 and fixed scenario.
     """
 
     metadata: ClassVar[dict[str, Any]] = {
@@ -185,6 +195,11 @@ class AUVParallelEnv(ParallelEnv):
         self._layout = self._single.layout_for_seed(self.layout_seed)
         self.worlds = [World(layout, self._single.model) for layout in auv_layouts(self._layout, self.n_auvs)]
         moving = [i for i, o in enumerate(self._layout.obstacles) if o.motion is not None]
+        if self.obstacle_agents and len(moving) > len(self._obstacle_names):
+            raise RuntimeError(
+                f"layout {self.layout_seed} of {self.scenario.versioned_name} has {len(moving)} moving obstacles, "
+                f"more than its {len(self._obstacle_names)} obstacle agents"
+            )
         self._obstacle_index = dict(zip(self._obstacle_names, moving)) if self.obstacle_agents else {}
         self._obstacle_speed = {
             name: self._layout.obstacles[index].motion.speed  # type: ignore[union-attr]
@@ -313,11 +328,20 @@ class AUVParallelEnv(ParallelEnv):
 
 def _obstacle_speed_bounds(scenario: Scenario, layout: ScenarioSpec) -> list[float]:
     """Action bound (m/s) of each obstacle agent: the speed of each moving obstacle of a fixed scenario, or, for a
-    random family with moving obstacles, its top speed for as many agents as a layout can hold obstacles."""
+    random family, its top speed for as many agents as a layout of the family can hold moving obstacles."""
     if scenario.random is None:
         return [o.motion.speed for o in layout.obstacles if o.motion is not None]
     config = scenario.random
-    return [config.speed[1]] * config.n_obstacles[1] if config.moving_probability > 0.0 else []
+    return [config.speed[1]] * _most_moving_obstacles(config)
+
+
+def _most_moving_obstacles(config: RandomLayoutConfig | BarrierLayoutConfig) -> int:
+    """The most moving obstacles a layout of a random family can hold: a barrier family's ``n_movers`` (v1 to v3:
+    every layout has exactly that many, after its walls and plugs), or, for a v0 family whose obstacles move at
+    all, its largest obstacle count (each obstacle moves with ``moving_probability``, so all of them can)."""
+    if isinstance(config, BarrierLayoutConfig):
+        return config.n_movers
+    return config.n_obstacles[1] if config.moving_probability > 0.0 else 0
 
 
 def parallel_env(scenario: str | Scenario = "DynamicObstacle", **kwargs: Any) -> AUVParallelEnv:

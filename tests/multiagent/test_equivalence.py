@@ -10,7 +10,13 @@ from auvbench.controllers import AvoidanceController
 from auvbench.multiagent import parallel_env, scripted_obstacle_policy
 from auvbench.scenarios import names
 
-MOVING_OBSTACLE_SCENARIOS = ("DynamicObstacle-v0", "RandomDynamic-v0", "RandomDynamicHard-v0")
+MOVING_OBSTACLE_SCENARIOS = (
+    "DynamicObstacle-v0",
+    "RandomDynamic-v0",
+    "RandomDynamicHard-v0",
+    "RandomDynamic-v3",
+    "RandomDynamicHard-v3",
+)
 SEEDS = (0, 7, 10_001)
 
 

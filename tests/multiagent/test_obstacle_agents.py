@@ -27,7 +27,7 @@ def test_dynamic_obstacle_has_one_agent_per_moving_obstacle():
 
 
 def test_static_scenarios_have_no_obstacle_agents():
-    for name in ("SingleObstacle-v0", "MultiObstacle-v0", "RandomStatic-v0"):
+    for name in ("SingleObstacle-v0", "MultiObstacle-v0", "RandomStatic-v0", "RandomStatic-v3", "RandomStaticHard-v3"):
         env = parallel_env(name)
         env.reset(seed=1)
         assert env.possible_agents == env.agents == ["auv_0"]
@@ -42,6 +42,42 @@ def test_random_layouts_use_a_prefix_of_the_fixed_obstacle_agents(seed, moving):
     layout = get("RandomDynamic-v0").layout(seed)
     speeds = [o.motion.speed for o in layout.obstacles if o.motion is not None]
     assert [env.obstacle_motion(f"obstacle_{k}").speed for k in range(moving)] == speeds
+
+
+BARRIER_DYNAMIC = [f"{family}-v{version}" for version in (1, 2, 3) for family in ("RandomDynamic", "RandomDynamicHard")]
+
+
+@pytest.mark.parametrize("name", BARRIER_DYNAMIC)
+def test_barrier_families_have_one_obstacle_agent_per_mover(name):
+    """A barrier layout holds ``n_movers`` moving obstacles after its walls and plugs, whose number varies with the
+    seed: every episode's agents are the possible agents, and ``obstacle_k`` is the layout's k-th mover."""
+    scenario = get(name)
+    env = parallel_env(name)
+    assert env.possible_agents == ["auv_0"] + [f"obstacle_{k}" for k in range(scenario.random.n_movers)]
+    assert env.possible_agents == ["auv_0", "obstacle_0"]
+    assert env.action_space("obstacle_0").high[0] == np.float32(scenario.random.mover_speed[1])
+    obstacle_counts = set()
+    for seed in (*range(12), 9_999, 10_000, 10_999):
+        _, infos = env.reset(seed=seed)
+        assert env.agents == env.possible_agents, seed
+        layout = scenario.layout(seed)
+        movers = [i for i, o in enumerate(layout.obstacles) if o.motion is not None]
+        assert [infos[f"obstacle_{k}"]["obstacle_index"] for k in range(len(movers))] == movers, seed
+        assert [env.obstacle_motion(f"obstacle_{k}") for k in range(len(movers))] == [
+            layout.obstacles[i].motion for i in movers
+        ]
+        obstacle_counts.add(len(layout.obstacles))
+    assert len(obstacle_counts) > 1  # the mover's index moves with the walls
+
+
+def test_possible_agents_of_random_dynamic_v3_are_its_episodes_agents():
+    env = parallel_env("RandomDynamic-v3")
+    for seed in range(20):
+        env.reset(seed=seed)
+        assert env.agents == env.possible_agents == ["auv_0", "obstacle_0"], seed
+        for _ in range(3):
+            env.step({"auv_0": STRAIGHT, "obstacle_0": np.zeros(2, dtype=np.float32)})
+            assert env.agents == env.possible_agents, seed
 
 
 def test_obstacle_velocity_is_clipped_by_norm_to_its_speed():
