@@ -18,6 +18,26 @@ from auvbench.evaluate.result import AgentInfo, per_agent_summary, result_from_s
 from auvbench.evaluate.rollout import AgentEvaluation, Policy, evaluate_policy, resolve_seeds
 from auvbench.scenarios import Scenario, get
 
+MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
+"""``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
+
+
+def refuse_task_overrides(env_kwargs: Mapping[str, Any]) -> None:
+    """One-line ``ValueError`` for an env kwarg that is not the env's own: ``scenario`` (``gymnasium.make`` lets it
+    replace the registered id's scenario, and the result would carry an id it did not run) or one of
+    :data:`MAKE_ARGUMENTS`."""
+    if "scenario" in env_kwargs:
+        raise ValueError(
+            f"env_kwargs.scenario: {env_kwargs['scenario']!r}: the scenario is the evaluated id (--scenario), "
+            "an env kwarg may not replace it"
+        )
+    for key in MAKE_ARGUMENTS:
+        if key in env_kwargs:
+            raise ValueError(
+                f"env_kwargs.{key}: {env_kwargs[key]!r}: gymnasium.make's own argument, not an env kwarg "
+                "(it changes the registered task or its checks)"
+            )
+
 
 def evaluate_agent(
     policy: Policy,
@@ -66,7 +86,8 @@ def evaluate_agent_files(
             ``onnx_agent``, always checked); they may be mixed, each must fit the scenario's spaces.
         scenario: a scenario name or gym id.
         seeds, n_episodes: the reset seeds (see ``rollout.resolve_seeds``).
-        env_kwargs: keyword arguments of the env; they must be those the agents were trained with.
+        env_kwargs: keyword arguments of the env; they must be those the agents were trained with
+            (:func:`refuse_task_overrides`: not ``scenario`` nor ``gymnasium.make``'s own arguments).
         algo: the agents' algorithm; inferred from each file when None.
         trust: load with SB3's ``load`` (unpickles the zips).
         log_paths: the runs' SB3 Monitor CSVs.
@@ -74,6 +95,7 @@ def evaluate_agent_files(
     """
     resolved = scenario if isinstance(scenario, Scenario) else get(scenario)
     kwargs = dict(env_kwargs or {})
+    refuse_task_overrides(kwargs)
     chosen = resolve_seeds(resolved, seeds, n_episodes)
     env = gym.make(resolved.gym_id, **kwargs)
     observation_space, action_space = env.observation_space, env.action_space
@@ -105,6 +127,7 @@ def score_agents(
     summarised in turn, so only one agent's episode records are held at a time and memory does not grow with
     the number of runs (the leaderboard's re-evaluation runs under a memory limit). ``agents`` may be a
     generator that loads each agent when its turn comes; ``count`` labels the progress bars."""
+    refuse_task_overrides(env_kwargs)
     summaries, infos, first = [], [], None
     for i, (policy, info) in enumerate(agents):
         label = f"{Path(info.path).name} ({i + 1}/{count})" if count else Path(info.path).name

@@ -21,6 +21,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from auvbench import scenarios
+from auvbench.evaluate.agents import MAKE_ARGUMENTS
 from auvbench.evaluate.loading import sha256_file
 from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
 from auvbench.scenarios.protocol import canonical_protocol
@@ -31,8 +32,6 @@ MAX_JSON_BYTES = MAX_FILE_BYTES
 """Largest submission file, embedded result included (the same 10 MB as any referenced file)."""
 MAX_JSON_DEPTH = 64
 """Deepest nesting of arrays and objects in a submission or result (the evaluator's result nests 6 deep)."""
-MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "disable_env_checker", "render_mode")
-"""``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
 SHAPE_ONLY_KWARGS = ("info_format",)
 """Env kwargs that shape the env's output and not the task: an entry with one would be ranked as a task of its own."""
 GYM_ID = re.compile(r"^(?:auvbench/)?(?P<name>[A-Za-z0-9_]+)-v(?P<version>[0-9]+)$")
