@@ -1,12 +1,14 @@
 """``python -m auvbench.leaderboard new|validate|verify|build|check`` (SPEC §9).
 
-- ``new RESULT ...``: write a submission file around an evaluator result (sha256 computed), then validate it.
+- ``new RESULT ...``: write a submission file around an evaluator result (sha256 computed), then validate it;
+  an existing file is replaced only with ``--force``.
 - ``validate FILE...``: schema, files and sha256, registered scenario version, consistent metrics.
 - ``verify FILE...``: validate, then re-evaluate the agents and logs and compare with the claims.
 - ``build``: regenerate ``leaderboard/leaderboard.json``, the table in ``leaderboard/README.md`` and
   ``leaderboard/index.html`` from ``leaderboard/submissions/*.json`` (re-evaluating every entry).
 - ``check``: validate and re-evaluate every submission; fail if any current entry does not verify (with its
-  reason) or any generated file differs from what ``build`` makes. This is what CI runs.
+  reason) or any generated file differs from what ``build`` makes (another CPU's trajectory values within the
+  verification's tolerance excepted, :func:`auvbench.leaderboard.build.stale_outputs`). This is what CI runs.
 
 Re-evaluation runs each submission in a child process with a memory and a time limit
 (:mod:`auvbench.leaderboard.sandbox`).
@@ -21,7 +23,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from auvbench.files import write_atomic
+from auvbench.files import write_atomic_bytes
 from auvbench.leaderboard.build import (
     BuildError,
     agents_in_other_submissions,
@@ -103,7 +105,10 @@ def _new(args: argparse.Namespace) -> int:
         )  # fmt: skip
     except (OSError, ValueError) as error:
         return _fail([f"new: {error}"])
-    write_atomic(args.out, dump_json(data))
+    try:  # a submission file the user edited by hand is never replaced without --force
+        write_atomic_bytes(args.out, dump_json(data).encode("utf-8"), replace=args.force)
+    except FileExistsError:
+        return _fail([f"new: {args.out} exists; give --force to replace it"])
     print(f"wrote {args.out}")
     return _validate([args.out], args.root, verify=False)
 
@@ -112,6 +117,7 @@ def _add_new(commands: argparse._SubParsersAction) -> None:
     new = commands.add_parser("new", help="write a submission file around an evaluator result")
     new.add_argument("result", type=Path, help="result.json written by python -m auvbench.evaluate")
     new.add_argument("--out", type=Path, required=True, help="the submission file, leaderboard/submissions/NAME.json")
+    new.add_argument("--force", action="store_true", help="replace --out if it exists (default: refuse)")
     new.add_argument("--method", required=True, help="method name (letters, digits, space . _ + ( ) -)")
     new.add_argument("--description", help="one paragraph on the method")
     new.add_argument("--submitter", required=True, help="your name")

@@ -201,4 +201,14 @@ def test_new_writes_a_submission_that_validates_and_verifies(evaluated_repo, cap
         ("trajectory", "trajectories.png"),
     ]
     assert verify_submission(validate_submission(out, root), root, reevaluate).verified
+    arguments = [
+        "new", str(folder / "result.json"), "--out", str(out), "--root", str(root), "--method", "other",
+        "--submitter", "Test Suite", "--contact", "tests", "--seeds", "0", "1", "--timesteps", str(TIMESTEPS),
+    ]  # fmt: skip
+    written = out.read_bytes()
+    assert main(arguments) == 1  # a file the user may have edited is not replaced
+    assert capsys.readouterr().err == f"new: {out} exists; give --force to replace it\n"
+    assert out.read_bytes() == written
+    assert main([*arguments, "--force"]) == 0
+    assert json.loads(out.read_text())["method"] == {"name": "other"}
     out.unlink()
