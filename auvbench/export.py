@@ -15,7 +15,9 @@ The graph takes ``observation`` (float32 ``[batch, obs_dim]``) and gives ``actio
 act_dim]``); its metadata names the algorithm (``auvbench.algo``) and the zip's sha256. Before writing, the
 exporter loads the graph through the ONNX loader (:mod:`auvbench.evaluate.onnx_agent`, every check an evaluated
 file gets) and compares its actions with the zip's on ``CHECK_OBSERVATIONS`` observations; a difference above
-``CHECK_TOLERANCE`` is an error and nothing is written.
+``CHECK_TOLERANCE`` is an error and nothing is written. The observations are drawn and compared in batches of at
+most ``CHECK_BATCH_VALUES`` values, and their shape is the zip's, bounded by the loader before anything is drawn
+(:func:`auvbench.evaluate.loading.checked_shape`), so the check's memory is bounded whatever the zip declares.
 
 The file is written atomically (a temporary file, then a rename) and an existing file is never replaced unless
 ``--force`` is given. Exit status 0 on success, 1 with a one-line reason on stderr on any failure, 2 for bad
@@ -26,7 +28,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,7 +36,7 @@ from typing import Any
 import numpy as np
 
 from auvbench import __version__
-from auvbench.evaluate.loading import ALGO_FAMILIES
+from auvbench.evaluate.loading import ALGO_FAMILIES, MAX_PARAMETERS, checked_shape
 from auvbench.extras import require_extra
 
 OPSET = 17
@@ -45,6 +47,10 @@ INPUT_NAME = "observation"
 OUTPUT_NAME = "action"
 CHECK_OBSERVATIONS = 1000
 """Observations on which the exported policy's actions are compared with the zip's before writing."""
+CHECK_BATCH_VALUES = MAX_PARAMETERS
+"""Observation values drawn and compared in one batch of the check (16 MB of float64 draws): the 1000 observations
+of a 6-value observation space are one batch, those of the widest the loader accepts (``MAX_VALUES_PER_ROW``,
+65,536 values) go 30 at a time."""
 CHECK_TOLERANCE = 1e-5
 """Largest accepted difference between the exported and the zip's actions: float32 rounding passes (ONNX Runtime
 and torch sum a layer's products in different orders; torch alone differs by 1.4e-6 between batch sizes 1 and 1000
@@ -191,14 +197,37 @@ def export_zip(path: str | Path, *, algo: str | None = None) -> Export:
     return Export(exported, name, difference)
 
 
+def check_batches(
+    observation_shape: tuple[int, ...],
+    n: int = CHECK_OBSERVATIONS,
+    seed: int = 0,
+    batch_values: int = CHECK_BATCH_VALUES,
+) -> Iterator[np.ndarray]:
+    """``n`` float32 observations uniform in [-1.5, 1.5] (the env's normalised range and a little beyond), in
+    consecutive batches of at most ``batch_values`` values (at least one observation each) drawn from one generator,
+    so that together they are the same numbers whatever the batch size. The shape is bounded as the loader bounds a
+    zip's (:func:`auvbench.evaluate.loading.checked_shape`: AgentLoadError) before anything is drawn."""
+    shape = checked_shape(tuple(observation_shape), "check_observations: observation_shape")
+    rows = max(1, batch_values // int(np.prod(shape)))
+    generator = np.random.default_rng(seed)
+    for start in range(0, n, rows):
+        yield generator.uniform(-1.5, 1.5, (min(rows, n - start), *shape)).astype(np.float32)
+
+
 def check_observations(observation_shape: tuple[int, ...], n: int = CHECK_OBSERVATIONS, seed: int = 0) -> np.ndarray:
-    """``n`` float32 observations uniform in [-1.5, 1.5] (the env's normalised range and a little beyond)."""
-    return np.random.default_rng(seed).uniform(-1.5, 1.5, (n, *observation_shape)).astype(np.float32)
+    """The ``n`` observations of :func:`check_batches` as one float32 array (one batch of float64 draws at a time)."""
+    shape = checked_shape(tuple(observation_shape), "check_observations: observation_shape")
+    observations = np.empty((n, *shape), dtype=np.float32)
+    start = 0
+    for batch in check_batches(observation_shape, n, seed):
+        observations[start : start + len(batch)] = batch
+        start += len(batch)
+    return observations
 
 
 def _check_against_zip(exported: bytes, policy: Any, observation_space: Any, action_space: Any, path: Path) -> float:
-    """Load the exported bytes through the ONNX loader and compare its actions with the zip's; the largest
-    difference (an error above ``CHECK_TOLERANCE``)."""
+    """Load the exported bytes through the ONNX loader and compare its actions with the zip's on the observations
+    of :func:`check_batches`, batch by batch; the largest difference (an error above ``CHECK_TOLERANCE``)."""
     import tempfile
 
     from auvbench.evaluate.onnx_agent import load_onnx_agent
@@ -207,12 +236,14 @@ def _check_against_zip(exported: bytes, policy: Any, observation_space: Any, act
         candidate = Path(folder) / "policy.onnx"
         candidate.write_bytes(exported)
         loaded = load_onnx_agent(candidate, observation_space, action_space)
-    observations = check_observations(observation_space.shape)
-    difference = float(np.max(np.abs(loaded.policy(observations) - policy(observations))))
+    differences = [
+        float(np.max(np.abs(loaded.policy(batch) - policy(batch)))) for batch in check_batches(observation_space.shape)
+    ]
+    difference = float(np.max(differences))  # NaN, if any, is kept: it fails the test below
     if not difference <= CHECK_TOLERANCE:
         raise RuntimeError(
             f"{path}: the exported policy's actions differ from the zip's by {difference:.3g} on "
-            f"{len(observations)} observations, more than {CHECK_TOLERANCE:g}; nothing written"
+            f"{CHECK_OBSERVATIONS} observations, more than {CHECK_TOLERANCE:g}; nothing written"
         )
     return difference
 

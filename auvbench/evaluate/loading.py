@@ -25,7 +25,9 @@ members, each at most ``MAX_MEMBER_BYTES`` and all together at most ``MAX_UNCOMP
 format) and its members are held to the same total, stored uncompressed as ``torch.save`` writes them,
 with ``data.pkl`` at most ``MAX_PICKLE_BYTES``. Every tensor must be a dense, contiguous float32 CPU tensor
 whose storage holds its claimed shape (a stride-0 tensor claiming 20000 x 20000 weights over one float is
-refused), finite, and all of them together at most ``MAX_PARAMETERS`` values.
+refused), finite, and all of them together at most ``MAX_PARAMETERS`` values. A declared space shape (``_shape``
+in ``data``) is a list of ``SPACE_RANK`` ints >= 1 holding at most ``MAX_VALUES_PER_ROW`` values (also the ONNX
+checks' limit per observation) before any space or array of that shape is built (:func:`checked_shape`).
 
 Anything that does not fit raises :class:`AgentLoadError` naming the zip and the member or field and why;
 no other exception leaves :func:`load_agent` for a malformed file. ``trust=True`` uses SB3's own ``load``
@@ -38,6 +40,7 @@ import hashlib
 import io
 import json
 import re
+import reprlib
 import warnings
 import zipfile
 import zlib
@@ -69,6 +72,12 @@ MAX_PARAMETERS = 2_000_000
 """Values in all tensors of ``policy.pth`` together (actor and critics: the reference SAC holds 0.2M)."""
 MAX_TENSORS = 256
 """Tensors in ``policy.pth`` (and stored in an ONNX graph)."""
+MAX_VALUES_PER_ROW = 65_536
+"""Values of a declared observation or action, and of any intermediate tensor of an ONNX graph, per observation of
+the batch (a 256-wide MLP needs 256; the project's largest observation holds 364)."""
+SPACE_RANK = 1
+"""Rank of the Box spaces a zip may declare: the rebuilt actors and the ONNX interface take flat vectors (their
+size is bounded by :data:`MAX_VALUES_PER_ROW`, :func:`checked_shape`)."""
 ONNX_SUFFIX = ".onnx"
 """Agent files named ``*.onnx`` (any case) are ONNX models (:mod:`auvbench.evaluate.onnx_agent`), others SB3 zips."""
 _LOAD_ERRORS = (
@@ -333,12 +342,38 @@ def _check_policy_class(data: dict[str, Any], family: str, path: Path) -> None:
         )
 
 
-def _space_field(data: dict[str, Any], name: str, path: Path) -> dict[str, Any]:
+def checked_shape(shape: Any, where: str) -> tuple[int, ...]:
+    """``shape`` as a tuple if it is a flat Box shape: ``SPACE_RANK`` ints >= 1 (bools refused) holding at most
+    :data:`MAX_VALUES_PER_ROW` values (also the ONNX checks' limit per observation), checked before
+    any space or array of that shape is built; AgentLoadError ``{where} {shape} ...`` naming the limit otherwise.
+
+    ``where`` names the file and the field, e.g. ``agent.zip: refused: member 'data': observation_space._shape``.
+    """
+    shown = reprlib.repr(shape)  # a few items and digits: the declared value may be a list of 4 MB
+    if not isinstance(shape, (list, tuple)):
+        raise AgentLoadError(f"{where} {shown} is not a list of ints")
+    if len(shape) != SPACE_RANK:
+        raise AgentLoadError(
+            f"{where} {shown} has rank {len(shape)}, expected {SPACE_RANK} (the safe loader takes flat Box spaces)"
+        )
+    values = 1
+    for dim in shape:
+        if not isinstance(dim, int) or isinstance(dim, bool) or dim < 1:
+            raise AgentLoadError(f"{where} {shown}: dimension {reprlib.repr(dim)} is not an int >= 1")
+        values *= dim
+    if values > MAX_VALUES_PER_ROW:
+        raise AgentLoadError(f"{where} {shown} holds {reprlib.repr(values)} values, limit {MAX_VALUES_PER_ROW}")
+    return tuple(shape)
+
+
+def space_shape(data: dict[str, Any], name: str, path: str | Path = "agent.zip") -> tuple[int, ...]:
+    """The shape an SB3 zip's ``data`` declares for ``name`` (``observation_space`` or ``action_space``), read
+    from its plain-text ``_shape`` and bounded by :func:`checked_shape`; AgentLoadError naming the zip and field."""
     field = data.get(name)
     shape = field.get("_shape") if isinstance(field, dict) else None
-    if not isinstance(shape, list) or not all(isinstance(n, int) and not isinstance(n, bool) for n in shape):
+    if not isinstance(shape, list):
         raise AgentLoadError(f"{path}: refused: 'data' has no readable {name}._shape (a list of ints)")
-    return field
+    return checked_shape(shape, f"{path}: refused: member 'data': {name}._shape")
 
 
 def _parse_bounds(text: Any, where: str) -> np.ndarray | None:
@@ -353,11 +388,12 @@ def _parse_bounds(text: Any, where: str) -> np.ndarray | None:
 
 def recorded_spaces(data: dict[str, Any], path: str | Path = "agent.zip") -> tuple[spaces.Box, spaces.Box]:
     """The observation and action Box spaces an SB3 zip's ``data`` records, from their plain-text shapes and
-    action bounds (nothing unpickled); AgentLoadError if the bounds are summarised or missing."""
+    action bounds (nothing unpickled); AgentLoadError if a shape is refused (:func:`space_shape`, checked before
+    either space is built) or the bounds are summarised or missing."""
     path = Path(path)
-    observation_shape = tuple(_space_field(data, "observation_space", path)["_shape"])
-    field = _space_field(data, "action_space", path)
-    shape = tuple(field["_shape"])
+    observation_shape = space_shape(data, "observation_space", path)
+    shape = space_shape(data, "action_space", path)
+    field = data["action_space"]
     bounds = []
     for bound in ("low", "high"):
         where = f"{path}: refused: member 'data': action_space.{bound}"
@@ -378,10 +414,10 @@ def _check_spaces(
             f"{observation_space} and {action_space}"
         )
     for name, space in (("observation_space", observation_space), ("action_space", action_space)):
-        shape = tuple(_space_field(data, name, path)["_shape"])
+        shape = space_shape(data, name, path)
         if shape != space.shape:
             raise AgentLoadError(f"{path}: refused: the agent's {name} has shape {shape}, the scenario's {space.shape}")
-    field = _space_field(data, "action_space", path)
+    field = data["action_space"]
     for bound in ("low", "high"):
         saved = _parse_bounds(field.get(bound), f"{path}: refused: member 'data': action_space.{bound}")
         expected = getattr(action_space, bound).ravel()

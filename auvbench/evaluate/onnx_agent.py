@@ -48,6 +48,7 @@ from auvbench.evaluate.loading import (
     MAX_MEMBER_BYTES,
     MAX_PARAMETERS,
     MAX_TENSORS,
+    MAX_VALUES_PER_ROW,
     AgentLoadError,
     LoadedAgent,
     _one_line,
@@ -60,8 +61,6 @@ MAX_ONNX_BYTES = MAX_MEMBER_BYTES
 """Size of the ONNX file on disk (32 MiB, the largest member an agent zip may hold; 2M float32 weights are 8 MB)."""
 MAX_NODES = 1_000
 """Nodes of the graph (an MLP policy has about 10, a small CNN or GRU policy exported by torch 30 to 60)."""
-MAX_VALUES_PER_ROW = 65_536
-"""Values of any intermediate tensor per observation of the batch (a 256-wide MLP needs 256)."""
 MIN_OPSET = 7
 """Oldest default-domain opset accepted (ONNX Runtime supports 7 and later)."""
 METADATA_ALGO = "auvbench.algo"

@@ -16,7 +16,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from auvbench.evaluate.loading import AgentLoadError, is_onnx_path, read_agent_zip
+from auvbench.evaluate.loading import is_onnx_path, read_agent_zip, space_shape
 from auvbench.scenarios import Scenario, get, names
 
 
@@ -62,21 +62,15 @@ def current_scenarios() -> list[Scenario]:
 
 
 def agent_shapes(path: str | Path) -> tuple[tuple[int, ...], tuple[int, ...]]:
-    """The observation and action shapes an SB3 zip records (read without unpickling), or an ONNX model's graph
-    declares (its input ``[batch, obs_dim]`` and output ``[batch, act_dim]``, checked, not run)."""
+    """The observation and action shapes an SB3 zip records (read without unpickling and bounded as the loader
+    bounds them, :func:`auvbench.evaluate.loading.space_shape`), or an ONNX model's graph declares (its input
+    ``[batch, obs_dim]`` and output ``[batch, act_dim]``, checked, not run)."""
     if is_onnx_path(path):
         from auvbench.evaluate.onnx_agent import onnx_shapes  # lazy: onnx is an extra
 
         return onnx_shapes(path)
     data, _ = read_agent_zip(path)
-    shapes = []
-    for name in ("observation_space", "action_space"):
-        field = data.get(name)
-        shape = field.get("_shape") if isinstance(field, dict) else None
-        if not isinstance(shape, list):
-            raise AgentLoadError(f"{path}: refused: 'data' has no readable {name}._shape (a list of ints)")
-        shapes.append(tuple(int(n) for n in shape))
-    return shapes[0], shapes[1]
+    return space_shape(data, "observation_space", path), space_shape(data, "action_space", path)
 
 
 def env_spaces(scenario: Scenario, env_kwargs: Mapping[str, Any]) -> tuple[gym.Space, gym.Space]:

@@ -14,7 +14,9 @@ import torch
 from conftest import SCENARIO
 from zips import read_data, rewrite_zip
 
-from auvbench.evaluate.loading import MAX_PARAMETERS, AgentLoadError, load_agent
+from auvbench.evaluate.loading import MAX_PARAMETERS, AgentLoadError, load_agent, read_agent_zip, recorded_spaces
+from auvbench.evaluate.onnx_agent import MAX_VALUES_PER_ROW
+from auvbench.evaluate.summary import agent_shapes
 
 
 @pytest.fixture(scope="module")
@@ -144,6 +146,65 @@ def with_data(agent_zips, tmp_path: Path, change, name: str = "sac_64x64") -> Pa
 )
 def test_malformed_data_fields_are_named(agent_zips, env, tmp_path, change, message):
     assert refusal(with_data(agent_zips, tmp_path, change), env) == message
+
+
+FLAT = "expected 1 (the safe loader takes flat Box spaces)"
+
+
+@pytest.mark.parametrize(
+    ("field", "shape", "message"),
+    [
+        # the red team's: 14.2 GiB of export check observations, 37.3 and 9.31 GiB of Box bounds, a 924 MB peak
+        ("observation_space", [1_900_000], "[1900000] holds 1900000 values, limit 65536"),
+        ("action_space", [100_000, 100_000], f"[100000, 100000] has rank 2, {FLAT}"),
+        ("observation_space", [100_000, 100_000], f"[100000, 100000] has rank 2, {FLAT}"),
+        ("observation_space", [8000, 8000], f"[8000, 8000] has rank 2, {FLAT}"),
+        ("observation_space", [MAX_VALUES_PER_ROW + 1], "[65537] holds 65537 values, limit 65536"),
+        ("action_space", [MAX_VALUES_PER_ROW + 1], "[65537] holds 65537 values, limit 65536"),
+        ("observation_space", [], f"[] has rank 0, {FLAT}"),
+        ("observation_space", [1] * 1_000_000, f"[1, 1, 1, 1, 1, 1, ...] has rank 1000000, {FLAT}"),
+        ("observation_space", ["a"], "['a']: dimension 'a' is not an int >= 1"),
+        ("observation_space", [None], "[None]: dimension None is not an int >= 1"),
+        ("observation_space", [True], "[True]: dimension True is not an int >= 1"),
+        ("observation_space", [6.0], "[6.0]: dimension 6.0 is not an int >= 1"),
+        ("action_space", [0], "[0]: dimension 0 is not an int >= 1"),
+        ("action_space", [-1], "[-1]: dimension -1 is not an int >= 1"),
+        ("observation_space", [10**400], "[100000000000000000...0000000000000000000] holds "
+         "100000000000000000...0000000000000000000 values, limit 65536"),
+    ],
+)  # fmt: skip
+def test_declared_space_shapes_are_refused_before_any_space_is_built(agent_zips, env, tmp_path, field, shape, message):
+    """The loader (against the scenario's spaces), the exporter's spaces (``recorded_spaces``, which built Box
+    bounds of the declared shape) and the summary's shapes give the same one line, naming the field, the limit and
+    the value (a few items and digits of it). None of these shapes reaches numpy: the check is all in Python."""
+    path = with_data(agent_zips, tmp_path, lambda d: d[field].update(_shape=shape))
+    expected = f"refused: member 'data': {field}._shape {message}"
+    assert refusal(path, env) == expected
+    data, _ = read_agent_zip(path)
+    for read in (lambda: recorded_spaces(data, path), lambda: agent_shapes(path)):
+        with pytest.raises(AgentLoadError) as caught:
+            read()
+        assert str(caught.value) == f"{path}: {expected}"
+
+
+def test_the_evaluators_summary_names_the_zip_and_the_field(agent_zips, tmp_path, capsys):
+    from auvbench.evaluate.__main__ import main
+
+    path = with_data(agent_zips, tmp_path, lambda d: d["observation_space"].update(_shape=["a"]))
+    assert main([str(path), "--no-progress"]) == 1  # no --scenario: the shapes pick the scenarios
+    assert capsys.readouterr().err.splitlines() == [
+        f"auvbench.evaluate: error: {path}: refused: member 'data': observation_space._shape ['a']: dimension 'a' "
+        "is not an int >= 1"
+    ]
+
+
+def test_the_widest_declared_shapes_are_accepted(agent_zips, tmp_path):
+    data = read_data(agent_zips["sac_64x64"])
+    data["observation_space"]["_shape"] = [MAX_VALUES_PER_ROW]
+    data["action_space"].update(_shape=[MAX_VALUES_PER_ROW], low="[-1.]", high="[1.]")
+    observation_space, action_space = recorded_spaces(data, tmp_path / "wide.zip")
+    assert observation_space.shape == action_space.shape == (MAX_VALUES_PER_ROW,)
+    assert agent_shapes(agent_zips["sac_64x64"]) == ((6,), (1,))
 
 
 def test_deeply_nested_data_json_is_refused(agent_zips, env, tmp_path):
