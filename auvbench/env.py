@@ -16,7 +16,16 @@ from auvbench.env_limits import check_env_kwargs
 from auvbench.fast_step import LayoutStep, fused_step, layout_step, reset_state
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
-from auvbench.scenarios import TRAIN_SEEDS, Current, Perturbations, RudderFailure, Scenario, ScenarioSpec, get
+from auvbench.scenarios import (
+    TRAIN_SEEDS,
+    Current,
+    Perturbations,
+    RudderFailure,
+    Scenario,
+    ScenarioSpec,
+    checked_layout_seed,
+    get,
+)
 from auvbench.world import World
 
 
@@ -63,7 +72,7 @@ class AUVEnv(gym.Env):
     ## Episode End
     Terminated on reaching the target (`info["is_success"]`), on a collision (centre distance within the
     obstacle's collision circle) or on leaving the arena. Truncated by the registration's `max_episode_steps`
-    (300 steps of 0.5 s; 400 in the v1 random scenarios).
+    (300 steps of 0.5 s; 400 in the v1 and v2 random scenarios, 500 in v3).
 
     ## Arguments
     ```python
@@ -166,12 +175,13 @@ class AUVEnv(gym.Env):
         super().reset(seed=seed)
         if self.scenario.randomised:
             if options and "layout_seed" in options:
-                self.layout_seed = int(options["layout_seed"])
+                layout_seed = checked_layout_seed(options["layout_seed"], 'options["layout_seed"]')
             elif seed is not None:
-                self.layout_seed = int(seed)
+                layout_seed = checked_layout_seed(seed, "seed")
             else:
-                self.layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
-            self.layout = self.layout_for_seed(self.layout_seed)
+                layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
+            self.layout = self.layout_for_seed(layout_seed)
+            self.layout_seed = layout_seed  # once its layout is drawn: a refused seed does not relabel the episode
         fixed_layout = self.layout is self.world.layout
         self.world = World(self.layout, self.model)
         if fixed_layout and self._fast is not None:

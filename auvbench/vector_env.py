@@ -56,7 +56,7 @@ from auvbench.metrics import EpisodeRecord
 from auvbench.normal_streams import NormalStreams
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation, blind_out
 from auvbench.reward import TERM_NAMES, coefficient_vector
-from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec
+from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec, checked_layout_seed
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig, draw_arrays
 from auvbench.vector_kernels import StepArrays
 from auvbench.world import END_TOLERANCE, initial_obstacle_velocity
@@ -159,7 +159,10 @@ class AUVVectorEnv(VectorEnv):
             raise ValueError(f"num_envs must be an int >= 1, got {num_envs!r}")
         self.num_threads = check_num_threads(num_threads)
         if render_mode is not None:
-            raise ValueError("AUVVectorEnv does not render; use gymnasium.make_vec(..., vectorization_mode='sync')")
+            raise ValueError(
+                "AUVVectorEnv does not render; use gymnasium.make_vec(..., vectorization_mode='sync'), with "
+                "info_format='arrays' on the random ids (their per-obstacle info changes length with the layout)"
+            )
         mode = AutoresetMode(autoreset_mode)
         if mode not in (AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED):
             raise ValueError(f"autoreset_mode must be NextStep or Disabled, got {mode.value!r}")
@@ -316,7 +319,13 @@ class AUVVectorEnv(VectorEnv):
                 raise ValueError(f"reset got {len(seeds)} seeds for {self.num_envs} envs")
         layout_seeds = options.pop("layout_seed", None)
         if layout_seeds is not None and isinstance(layout_seeds, (int, np.integer)):
-            layout_seeds = [int(layout_seeds)] * self.num_envs
+            layout_seeds = [layout_seeds] * self.num_envs
+        if self.scenario.randomised:  # every seed checked before any sub-env changes
+            for i in indices:
+                if layout_seeds is not None:
+                    checked_layout_seed(layout_seeds[i], f'options["layout_seed"][{i}]')
+                elif seeds[i] is not None:
+                    checked_layout_seed(seeds[i], f"the seed of sub-env {i}")
         for i in indices:
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i] = seeding.np_random(seeds[i])[0]

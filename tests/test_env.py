@@ -253,6 +253,26 @@ def test_reset_without_seed_draws_training_layouts():
         assert info["layout_seed"] == 10_500
 
 
+@pytest.mark.parametrize("env_id", ["auvbench/RandomStatic-v0", "auvbench/RandomStatic-v3"])
+def test_a_bad_layout_seed_is_refused_in_one_line_and_relabels_nothing(env_id):
+    """Layout seeds are int64 (the batched env and the layout kernel hold them so): 2**63 was an OverflowError
+    on v1+ after the env had already taken the seed as its episode's label; a float or a string was cast."""
+    with gym.make(env_id) as env:
+        env.reset(seed=3)
+        with pytest.raises(ValueError, match=r"^seed must be from 0 to 2\*\*63 - 1, got 9223372036854775808$"):
+            env.reset(seed=2**63)
+        for bad in (3.7, "12", True):
+            with pytest.raises(ValueError, match=r'^options\["layout_seed"\] must be an int from 0 to 2\*\*63 - 1'):
+                env.reset(options={"layout_seed": bad})
+        assert env.step(np.zeros(1, dtype=np.float32))[4]["layout_seed"] == 3
+        assert env.reset(seed=2**63 - 1)[1]["layout_seed"] == 2**63 - 1
+    vector = gym.make_vec(env_id, num_envs=2)
+    vector.reset(seed=1)
+    with pytest.raises(ValueError, match=r"^the seed of sub-env 1 must be from 0 to 2\*\*63 - 1"):
+        vector.reset(seed=2**63 - 1)
+    assert vector.step(np.zeros((2, 1), dtype=np.float32))[4]["layout_seed"].tolist() == [1, 2]
+
+
 def test_rgb_array_render():
     with gym.make("auvbench/DynamicObstacle-v0", render_mode="rgb_array") as env:
         env.reset(seed=0)

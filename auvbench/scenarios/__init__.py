@@ -1,6 +1,6 @@
 """Scenario specifications and the registry (SPEC §5)."""
 
-from auvbench.scenarios.random_layouts import TEST_SEEDS, TRAIN_SEEDS, RandomLayoutConfig
+from auvbench.scenarios.random_layouts import TEST_SEEDS, TRAIN_SEEDS, RandomLayoutConfig, checked_layout_seed
 from auvbench.scenarios.registry import (
     PAPER_SCENARIOS,
     RANDOM_SCENARIOS,
@@ -34,6 +34,7 @@ __all__ = [
     "RudderFailure",
     "Scenario",
     "ScenarioSpec",
+    "checked_layout_seed",
     "get",
     "names",
 ]

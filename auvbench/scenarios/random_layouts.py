@@ -14,6 +14,7 @@ import math
 from collections import deque
 from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any
 
 import numpy as np
 
@@ -29,6 +30,18 @@ from auvbench.scenarios.spec import (
 
 TRAIN_SEEDS = range(0, 10_000)
 TEST_SEEDS = range(10_000, 11_000)
+MAX_LAYOUT_SEED = 2**63 - 1
+"""The largest layout seed: the batched env and the layout kernel hold layout seeds as int64."""
+
+
+def checked_layout_seed(value: Any, field: str = "layout_seed") -> int:
+    """``value`` as a layout seed, an int (numpy's too; not a bool) from 0 to :data:`MAX_LAYOUT_SEED`; anything
+    else is a one-line ``ValueError`` naming ``field``, the limit and the value."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{field} must be an int from 0 to 2**63 - 1, got {value!r}")
+    if not 0 <= value <= MAX_LAYOUT_SEED:
+        raise ValueError(f"{field} must be from 0 to 2**63 - 1, got {value}")
+    return int(value)
 
 CORRIDOR_CELL = 1.0  # m, grid resolution of the corridor search
 CORRIDOR_CLEARANCE = 2.5  # m kept beyond every static unsafe circle by the corridor
