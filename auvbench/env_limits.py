@@ -13,7 +13,7 @@ import math
 from typing import Any
 
 MAX_OBSTACLE_SLOTS = 16
-"""Obstacle slots of the et/oracle observation (the random scenarios hold at most 6 obstacles)."""
+"""Obstacle slots of the et/oracle observation (the scenarios' defaults are 1 to 10)."""
 MAX_SONAR_RAYS = 360
 """Beams of the sonar observation (one per degree)."""
 MAX_ACTION_DELAY = 20

@@ -24,6 +24,9 @@ if TYPE_CHECKING:
 
 REWARD_MODES = ("et", "plain")
 UNSAFE_PENALTY_MODES = ("once", "per_step")
+MAX_REWARD_COEFFICIENT = 1e6
+"""Largest size of a reward coefficient (the defaults are at most 100): a larger one only risks an infinite
+return (1e308 gave -inf, found only when the evaluator wrote its result)."""
 
 
 @dataclass(frozen=True)
@@ -59,6 +62,11 @@ class RewardConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ValueError(f"reward coefficient {name} must be a number, got {value!r}")
+            if not (math.isfinite(value) and abs(value) <= MAX_REWARD_COEFFICIENT):
+                raise ValueError(
+                    f"reward coefficient {name} must be finite and at most {MAX_REWARD_COEFFICIENT:g} in size, "
+                    f"got {value!r}"
+                )
             object.__setattr__(self, name, float(value))
         for name in ("k_t", "k_o1", "k_o2", "k_p"):
             value = getattr(self, name)

@@ -165,3 +165,12 @@ def test_coefficients_are_floats_and_must_be_numbers():
         RewardConfig(success_bonus="15")
     with pytest.raises(ValueError, match="reward coefficient k_p must be a number, got True"):
         RewardConfig(k_p=True)
+
+
+@pytest.mark.parametrize("value", [1e308, -1e7, float("nan"), float("-inf")])
+def test_a_coefficient_that_could_make_a_return_infinite_is_refused(value):
+    """``reward_coefficients={"k_t": 1e308}`` once ran every episode and failed only when the evaluator wrote a
+    return of -inf; now the env refuses it in one line."""
+    with pytest.raises(ValueError, match=r"^reward coefficient collision_penalty must be finite and at most 1e\+06"):
+        RewardConfig(collision_penalty=value)
+    assert RewardConfig(collision_penalty=-1e6).collision_penalty == -1e6
