@@ -361,6 +361,11 @@ def _check_consistency(data: Mapping[str, Any], result: Mapping[str, Any], where
             problems.append(f"{where}.metrics.n_runs: {n_runs}, but {where}.{field} has {len(result[field])} {label}")
     if len(data["seeds"]) != n_runs:
         problems.append(f"$.seeds: {len(data['seeds'])} seeds {data['seeds']}, but {where}.metrics.n_runs is {n_runs}")
+    problems += [  # JSON Schema's "integer" takes 1.0 too
+        f"$.seeds[{index}]: {seed!r} is not written as an integer (training seeds are ints: 0, 1, 2)"
+        for index, seed in enumerate(data["seeds"])
+        if not isinstance(seed, int)
+    ]
     for field in ("iqm_final_success", "iqm_return"):
         problems += _check_interval(metrics[field], f"{where}.metrics.{field}")
     seen: dict[str, int] = {}

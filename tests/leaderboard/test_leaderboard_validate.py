@@ -226,6 +226,16 @@ def test_run_counts_must_agree(repo, make_submission):
     ]
 
 
+def test_training_seeds_are_ints_an_int64_holds(repo, make_submission):
+    path, _ = make_submission(edit=lambda d: d.update(seeds=[0.0, 1, 2]))
+    assert problems_of(path, repo) == [
+        "$.seeds[0]: 0.0 is not written as an integer (training seeds are ints: 0, 1, 2)"
+    ]
+    path, _ = make_submission(edit=lambda d: d.update(seeds=[10**30, 1, 2]))
+    [problem] = problems_of(path, repo)
+    assert problem.startswith("$.seeds[0]: ") and "9223372036854775807" in problem, problem
+
+
 def test_the_same_agent_twice_is_refused(repo, make_submission):
     path, _ = make_submission(edit=lambda d: d["result"]["agents"].__setitem__(2, d["result"]["agents"][0]))
     assert problems_of(path, repo) == [
