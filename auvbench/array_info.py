@@ -14,7 +14,10 @@ in this format:
   so the keys never change; on the last step they are the episode's, as in the default format.
 
 The native batched env gives the same keys with a batch axis (:meth:`auvbench.vector_env.AUVVectorEnv` with the
-same kwarg). No value of the env changes: only its info is shaped differently.
+same kwarg). No value of the env changes: only its info is shaped differently. One consequence of the NaN
+padding: gymnasium's ``check_env`` compares two infos with ``==``, for which NaN never equals NaN, so its
+determinism check fails on this format where a layout has fewer obstacles than slots; check the env in the
+default format (the same env, the same values).
 """
 
 from __future__ import annotations

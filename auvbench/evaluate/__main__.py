@@ -98,8 +98,9 @@ def build_parser() -> argparse.ArgumentParser:
         nargs="+",
         default=[],
         metavar="PATTERN",
-        help="SB3 Monitor CSVs of the runs (recorded with info_keywords=('is_success',)); glob patterns "
-        "accepted; used for steps_to_convergence and the learning curve",
+        help="SB3 Monitor CSVs of the runs (recorded with info_keywords=('is_success', 'layout_seed'); the "
+        "leaderboard needs the layout seeds on random scenarios); glob patterns accepted; used for "
+        "steps_to_convergence and the learning curve",
     )
     parser.add_argument(
         "--out",

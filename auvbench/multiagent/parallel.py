@@ -66,7 +66,7 @@ class AUVParallelEnv(ParallelEnv):
     ## Episode End
     An AUV terminates on its own success, collision or leaving the arena and leaves ``agents``; its hull then stays
     where it stopped, still an obstacle for the others. The obstacle agents terminate when no AUV is left. Every
-    agent is truncated after the scenario's ``max_episode_steps`` (300).
+    agent is truncated after the scenario's ``max_episode_steps`` (300; 400 on the v1 and v2 random ids, 500 on v3).
 
     ## Arguments
     ```python

@@ -142,7 +142,7 @@ _SCENARIOS = (
     Scenario(
         "RandomStaticHard",
         1,
-        "RandomStatic-v1 with the perturbations of RandomStaticHard-v0.",
+        "RandomStatic-v1 with the perturbations of RandomStaticHard-v0, its gaps kept 8 m farther from the edges.",
         random=BarrierLayoutConfig(**_BARRIER_HARD),
         observation_slots=_V1_SLOTS,
         track="v1-random",
@@ -151,7 +151,8 @@ _SCENARIOS = (
     Scenario(
         "RandomDynamicHard",
         1,
-        "RandomDynamic-v1 with the perturbations of RandomStaticHard-v0.",
+        "RandomDynamic-v1 with the perturbations of RandomStaticHard-v0, its gaps kept 8 m farther from the edges "
+        "and a slower mover (0.2-0.4 m/s) not timed to meet the vehicle.",
         random=BarrierLayoutConfig(n_movers=1, **_BARRIER_HARD),
         observation_slots=_V1_SLOTS,
         track="v1-random",
