@@ -86,7 +86,8 @@ class AUVEnv(gym.Env):
     * `dynamics`: vehicle model, `"remus100"` (3-DOF, default) or `"nomoto"` (first-order yaw).
     * `observation`: `"et"`, `"blind"` (et with every obstacle field zeroed: the control for learned agents),
       `"oracle"` or `"sonar"`; `obstacle_slots`: obstacle slots of et/blind/oracle (default: the scenario's, 1 on
-      the paper's and v0, 4 on v1); `sonar_rays`: beams of sonar.
+      the paper's and v0, 4 on v1, 10 on v2 and v3); `sonar_rays`: beams of sonar (default 16). Each is refused
+      with an observation it does not apply to.
     * `reward`: `"et"` or `"plain"`; `reward_coefficients`: a dict of :class:`~auvbench.reward.RewardConfig` fields.
     * `sensor_range` (m beyond the obstacle surface), `current` (`(speed m/s, direction rad)`),
       `sensor_noise` (`(range std m, bearing std rad)`), `action_delay` (steps), `rudder_failure`
@@ -114,7 +115,7 @@ class AUVEnv(gym.Env):
         dynamics: str = "remus100",
         observation: str = "et",
         obstacle_slots: int | None = None,
-        sonar_rays: int = 16,
+        sonar_rays: int | None = None,
         reward: str = "et",
         reward_coefficients: dict[str, Any] | None = None,
         sensor_range: float | None = None,

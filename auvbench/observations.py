@@ -193,13 +193,23 @@ def _assemble(head: list[float], slots: list[tuple[float, float]], count: int) -
     return np.array(head, dtype=np.float32)
 
 
+DEFAULT_SONAR_RAYS = 16
+"""Beams of the sonar observation when ``sonar_rays`` is not given."""
+
+
 def make_observation(
-    mode: str, *, obstacle_slots: int | None, max_obstacles: int, sonar_rays: int, default_slots: int = 1
+    mode: str, *, obstacle_slots: int | None, max_obstacles: int, sonar_rays: int | None, default_slots: int = 1
 ) -> ObservationType:
     """The observation type named ``mode``; ``obstacle_slots`` defaults to ``default_slots`` (et, blind: the
-    scenario's, 1 in the paper) or every obstacle (oracle)."""
+    scenario's, 1 in the paper) or every obstacle (oracle), ``sonar_rays`` to :data:`DEFAULT_SONAR_RAYS`. Each
+    of the two belongs to its modes: given to another, it is refused rather than silently ignored."""
     if mode not in OBSERVATION_MODES:
         raise ValueError(f"observation must be one of {OBSERVATION_MODES}, got {mode!r}")
+    if mode != "sonar" and sonar_rays is not None:
+        raise ValueError(f"sonar_rays sets the beams of observation='sonar' only, got observation={mode!r}")
+    if mode == "sonar" and obstacle_slots is not None:
+        raise ValueError("obstacle_slots sets the slots of the et, blind and oracle observations, not of 'sonar'")
+    sonar_rays = DEFAULT_SONAR_RAYS if sonar_rays is None else sonar_rays
     if obstacle_slots is not None and (
         isinstance(obstacle_slots, bool) or not isinstance(obstacle_slots, int) or obstacle_slots < 1
     ):
