@@ -103,13 +103,19 @@ def _is_number(value: Any) -> bool:
 
 
 def compare(
-    claimed: Any, recomputed: Any, tolerance: Tolerance, where: str, skipped: frozenset[str] = FILE_KEYS
+    claimed: Any,
+    recomputed: Any,
+    tolerance: Tolerance,
+    where: str,
+    skipped: frozenset[str] = FILE_KEYS,
+    typed: bool = False,
 ) -> list[str]:
     """One line per value that differs between ``claimed`` and ``recomputed``, named by its JSON path.
 
     Keys in ``skipped`` are not compared; by default the file references (``path``/``sha256`` keys):
     re-evaluation reads the files from their place in the repository, which validation already matched against
-    their sha256.
+    their sha256. ``typed``: an int on one side and a float on the other differ (a document built by this code,
+    whose ranks and counts are ints: a rank of 1.000001 is no rank), else ints and floats compare as numbers.
     """
     if isinstance(claimed, Mapping) and isinstance(recomputed, Mapping):
         lines = []
@@ -121,18 +127,19 @@ def compare(
             elif key not in claimed:
                 lines.append(f"{where}.{key}: missing; re-evaluated {recomputed[key]!r}")
             else:
-                lines += compare(claimed[key], recomputed[key], tolerance, f"{where}.{key}", skipped)
+                lines += compare(claimed[key], recomputed[key], tolerance, f"{where}.{key}", skipped, typed)
         return lines
     if isinstance(claimed, list) and isinstance(recomputed, list):
         if len(claimed) != len(recomputed):
             return [f"{where}: claimed {len(claimed)} values, re-evaluated {len(recomputed)}"]
         lines = []
         for index, (a, b) in enumerate(zip(claimed, recomputed, strict=True)):
-            lines += compare(a, b, tolerance, f"{where}[{index}]", skipped)
+            lines += compare(a, b, tolerance, f"{where}[{index}]", skipped, typed)
         return lines
     if _is_number(claimed) and _is_number(recomputed):
         both_int = isinstance(claimed, int) and isinstance(recomputed, int)
-        if claimed == recomputed if both_int else tolerance_at(where, tolerance).agree(claimed, recomputed):
+        agree = claimed == recomputed if both_int else tolerance_at(where, tolerance).agree(claimed, recomputed)
+        if agree and not (typed and isinstance(claimed, int) != isinstance(recomputed, int)):
             return []
     elif claimed == recomputed and type(claimed) is type(recomputed):
         return []

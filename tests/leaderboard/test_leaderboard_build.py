@@ -7,7 +7,15 @@ import json
 import os
 
 import pytest
-from leaderboard_helpers import RANKING_CASE, REGISTRY, make_ranking_case, reproduces
+from leaderboard_helpers import (
+    RANKING_CASE,
+    REGISTRY,
+    make_ranking_case,
+    reproduces,
+    result_block,
+    save,
+    submission,
+)
 
 from auvbench.files import current_umask, write_atomic
 from auvbench.leaderboard.__main__ import main
@@ -271,6 +279,18 @@ def test_verification_by_an_evaluator_sets_verified(repo, make_submission):
     assert edited["verification"] == "not verified: metrics.success_count: claimed 2, re-evaluated 1"
 
 
+def test_success_is_ranked_as_a_share_of_the_runs(repo):
+    """4 successes of 6 runs once outranked 3 of 3: the count grew with the runs submitted."""
+    for name, n_runs, successes in (("Perfect", 3, 3), ("Many", 6, 4)):
+        data = submission(repo, name)
+        data["result"] = result_block(repo, f"leaderboard/submissions/{name.lower()}", n_runs=n_runs,
+                                      success_count=successes)  # fmt: skip
+        data["seeds"] = list(range(n_runs))
+        save(repo, name.lower(), data)
+    ranks = {e["method"]["name"]: e["rank"] for e in build_leaderboard(repo, REGISTRY, reproduces)["entries"]}
+    assert ranks == {"Perfect": 1, "Many": 2}
+
+
 def _moved_by(offset: float, who: str = ""):
     """An evaluator that gives the claim with the trajectory values ``mean_min_distance`` and
     ``mean_min_clearance`` moved by ``offset`` (for the submission whose agents' paths hold ``who``): a claim
@@ -315,10 +335,13 @@ def test_check_takes_another_cpus_trajectory_floats_but_no_other_difference(repo
     ]
     path = repo / LEADERBOARD_JSON
     committed = path.read_text()
-    path.write_text(committed.replace('"rank": 1', '"rank": 2'))
-    assert stale_outputs(repo, another_cpu) == [
-        "leaderboard/leaderboard.json: differs from what `python -m auvbench.leaderboard build` produces",
-    ]
+    for edit in ('"rank": 2', '"rank": 1.000001', '"rank": 1.0'):  # a rank is an int, equal: not within 2e-6
+        path.write_text(committed.replace('"rank": 1', edit))
+        assert stale_outputs(repo, another_cpu) == [
+            "leaderboard/leaderboard.json: differs from what `python -m auvbench.leaderboard build` produces",
+        ], edit
+    path.write_text(committed.replace('"success_count": 2', '"success_count": 2.000001'))
+    assert stale_outputs(repo, another_cpu)[0].startswith("leaderboard/leaderboard.json: differs")
     path.write_text(committed)
     readme = repo / README
     readme.write_text(readme.read_text().replace("| Bravo |", "| Bravo (best) |"))
