@@ -29,7 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
-from auvbench.statistics import percentile_interval, stratified_resample
+from auvbench.statistics import percentile_interval, score_matrix, stratified_resample
 
 CONVERGENCE_WINDOW = 20
 """Episodes in the success window of ``steps_to_convergence`` (SPEC §7)."""
@@ -315,9 +315,10 @@ def iqm(scores: np.ndarray) -> float:
     """Interquartile mean: the mean of the middle 50% of all scores (rliable's ``aggregate_iqm``).
 
     Matches ``scipy.stats.trim_mean(scores, 0.25, axis=None)``: with n scores the lowest and
-    highest ``floor(n / 4)`` are dropped, so for n < 4 it is the plain mean.
+    highest ``floor(n / 4)`` are dropped, so for n < 4 it is the plain mean. Scores must be finite and at least
+    one (a NaN sorted last was dropped as if an outlier).
     """
-    flat = np.sort(np.asarray(scores, float).ravel())
+    flat = np.sort(score_matrix(scores, "iqm: scores").ravel())
     cut = len(flat) // 4
     return float(np.mean(flat[cut : len(flat) - cut]))
 
@@ -338,11 +339,7 @@ def iqm_with_ci(
     then takes the IQM of the resampled matrix; the CI is the percentile interval of those IQMs
     (rliable, Agarwal et al. 2021). A 1-D input is one task.
     """
-    matrix = np.asarray(scores, float)
-    if matrix.ndim == 1:
-        matrix = matrix[:, None]
-    if matrix.ndim != 2 or matrix.shape[0] == 0:
-        raise ValueError(f"iqm_with_ci: scores must be a non-empty (runs x tasks) array, got {matrix.shape}")
+    matrix = score_matrix(scores, "iqm_with_ci: scores")
     runs, tasks = matrix.shape
     resampled = stratified_resample(matrix, np.random.default_rng(seed), reps)  # (reps, runs, tasks)
     estimates = _iqm_rows(resampled.reshape(reps, runs * tasks))

@@ -46,7 +46,9 @@ class Interval:
         return self.low <= x <= self.high
 
 
-def _matrix(scores: np.ndarray | list, name: str = "scores") -> np.ndarray:
+def score_matrix(scores: np.ndarray | list, name: str = "scores") -> np.ndarray:
+    """``scores`` as a non-empty, finite (runs x tasks) float matrix (1-D: one task); a one-line ValueError
+    naming ``name`` otherwise."""
     matrix = np.asarray(scores, dtype=float)
     if matrix.ndim == 1:
         matrix = matrix[:, None]
@@ -75,7 +77,7 @@ def mean_with_ci(
     scores: np.ndarray | list, reps: int = BOOTSTRAP_REPS, seed: int = 0, confidence: float = 0.95
 ) -> Interval:
     """Mean of a (runs x tasks) score matrix with its stratified percentile-bootstrap CI."""
-    matrix = _matrix(scores)
+    matrix = score_matrix(scores)
     resampled = stratified_resample(matrix, np.random.default_rng(seed), reps)
     low, high = percentile_interval(resampled.mean(axis=(1, 2)), confidence)
     return Interval(float(matrix.mean()), low, high)
@@ -93,7 +95,7 @@ def probability_of_improvement(
 ) -> Interval:
     """``P(X > Y)``: the chance that a run of method X scores above a run of method Y on a random task,
     ties counting one half; with the stratified-bootstrap CI."""
-    a, b = _matrix(x, "x"), _matrix(y, "y")
+    a, b = score_matrix(x, "x"), score_matrix(y, "y")
     if a.shape[1] != b.shape[1]:
         raise ValueError(f"x and y must score the same tasks, got {a.shape[1]} and {b.shape[1]} columns")
     rng = np.random.default_rng(seed)
@@ -130,7 +132,7 @@ def performance_profile(
     confidence: float = 0.95,
 ) -> PerformanceProfile:
     """Run-score distribution: for each ``tau`` (default 0, 0.01, ..., 1) the share of scores above it."""
-    matrix = _matrix(scores)
+    matrix = score_matrix(scores)
     thresholds = np.linspace(0.0, 1.0, 101) if taus is None else np.asarray(taus, dtype=float)
     share = (matrix.ravel()[None, :] > thresholds[:, None]).mean(axis=1)
     resampled = stratified_resample(matrix, np.random.default_rng(seed), reps).reshape(reps, -1)
@@ -143,15 +145,20 @@ def performance_profile(
 def permutation_test(x: np.ndarray | list, y: np.ndarray | list, seed: int = 0) -> float:
     """One-sided p-value that mean(X) > mean(Y) by chance: the share of the splits of the pooled scores into
     groups of the two sizes whose mean difference is at least the observed one (exact when there are at most
-    ``MAX_EXACT_SPLITS`` splits; otherwise that many random splits, seeded). 1-D scores, one per run."""
+    ``MAX_EXACT_SPLITS`` splits; otherwise that many random splits, seeded, counted with the observed split as
+    ``(1 + k) / (1 + splits)`` so that the estimate is never 0). 1-D finite scores, one per run; differences
+    within a rounding error of the observed one (relative to the scores' size) count as equal to it."""
     a, b = np.asarray(x, dtype=float).ravel(), np.asarray(y, dtype=float).ravel()
     if a.size == 0 or b.size == 0:
         raise ValueError(f"permutation_test: both groups need runs, got {a.size} and {b.size}")
+    if not (np.isfinite(a).all() and np.isfinite(b).all()):
+        raise ValueError("permutation_test: scores must be finite")
     pooled = np.concatenate([a, b])
     n, total = a.size, pooled.sum()
     observed = a.mean() - b.mean()
     splits = math.comb(pooled.size, n)
-    if splits <= MAX_EXACT_SPLITS:
+    exact = splits <= MAX_EXACT_SPLITS
+    if exact:
         chosen = np.fromiter(
             itertools.chain.from_iterable(itertools.combinations(range(pooled.size), n)), dtype=np.int64
         ).reshape(splits, n)
@@ -160,4 +167,6 @@ def permutation_test(x: np.ndarray | list, y: np.ndarray | list, seed: int = 0) 
         chosen = np.argsort(rng.random((MAX_EXACT_SPLITS, pooled.size)), axis=1)[:, :n]
     sums = pooled[chosen].sum(axis=1)
     differences = sums / n - (total - sums) / b.size
-    return float(np.mean(differences >= observed - 1e-12))
+    tie = 1e-12 * max(1.0, float(np.abs(pooled).max()))  # scores of at most 1 in size: 1e-12, as before
+    at_least = int(np.count_nonzero(differences >= observed - tie))
+    return at_least / splits if exact else (1 + at_least) / (1 + MAX_EXACT_SPLITS)

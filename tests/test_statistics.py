@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from auvbench.metrics import iqm, iqm_with_ci
 from auvbench.statistics import mean_with_ci, performance_profile, permutation_test, probability_of_improvement
 
 
@@ -53,6 +54,14 @@ def test_the_permutation_test_falls_back_to_random_splits_when_there_are_too_man
     rng = np.random.default_rng(0)
     x, y = rng.random(15) + 0.5, rng.random(15)
     assert permutation_test(x, y) < 0.01
+    # the observed split counts among the random ones: never p = 0 (it was, for 11 runs far above 11 others)
+    assert permutation_test(range(100, 111), range(11)) == pytest.approx(1 / (1 + 200_000))
+
+
+def test_the_permutation_test_takes_ties_relative_to_the_scores_size():
+    # [a+.1, a+.2] against [a+.2, a+.1]: every split's difference is 0 or +-0.1, 5 of 6 at least the observed 0
+    for a in (0.0, 1e6):
+        assert permutation_test([a + 0.1, a + 0.2], [a + 0.2, a + 0.1]) == pytest.approx(5 / 6), a
 
 
 @pytest.mark.parametrize(
@@ -62,6 +71,10 @@ def test_the_permutation_test_falls_back_to_random_splits_when_there_are_too_man
         lambda: mean_with_ci([[np.nan]]),
         lambda: probability_of_improvement([[1, 2]], [[1, 2, 3]]),
         lambda: permutation_test([], [1.0]),
+        lambda: permutation_test([np.nan, 0.5], [0.1, 0.2]),  # gave p = 0.0, read as significant
+        lambda: permutation_test([np.inf, 0.5], [0.1, 0.2]),
+        lambda: iqm([1.0, 2.0, 3.0, np.nan]),  # the NaN, sorted last, was dropped as an outlier: 2.5
+        lambda: iqm_with_ci(np.zeros((3, 0)), reps=10),
     ],
 )
 def test_bad_scores_are_refused(call):
