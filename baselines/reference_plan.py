@@ -4,7 +4,8 @@
     python -m baselines.reference_plan status --out leaderboard/reference/runs
     python -m baselines.reference_plan commands        # the equivalent ``python -m baselines.sweep`` calls
 
-The plan (78 runs, every one SPEC §8's protocol: 500 episodes of at most 300 steps):
+The plan (178 runs: the first three stages SPEC §8's protocol, 500 episodes of at most 300 steps; the main
+track one budget in env steps):
 
 1. ``paper``: ET-PPO, ET-SAC, ET-SAC-PER and ET-SAC-ERE on the three paper scenarios, seed 0 of all
    twelve method × scenario pairs first, then seed 1, then seed 2 (36 runs);
@@ -103,8 +104,9 @@ def plan() -> list[PlannedRun]:
 
 
 def is_run_complete(run_dir: Path) -> bool:
-    """A run is complete once the evaluator wrote its ``result.json``."""
-    return (Path(run_dir) / "result.json").is_file()
+    """A run is complete once the evaluator wrote its ``result.json`` beside the training's ``training.json``
+    (a run killed after saving its agent and before its training record trains again: ``baselines.train``)."""
+    return (Path(run_dir) / "result.json").is_file() and (Path(run_dir) / "training.json").is_file()
 
 
 def sweep_commands(out: Path = DEFAULT_OUT, workers: int = 2) -> list[str]:

@@ -118,7 +118,7 @@ def training_records(root: Path, out: Path = DEFAULT_OUT) -> list[dict[str, Any]
     records = []
     for run in plan():
         folder = root / run.run_dir(out)
-        if is_run_complete(folder) and (folder / "training.json").is_file():
+        if is_run_complete(folder):
             record = json.loads((folder / "training.json").read_text(encoding="utf-8"))
             records.append({"algo": run.algo, "method": run.method, "scenario": run.scenario, "seed": run.seed,
                             **record})  # fmt: skip

@@ -157,10 +157,17 @@ def evaluator_available() -> bool:
         return False
 
 
+def is_trained(paths: RunPaths) -> bool:
+    """``agent.zip`` and ``training.json`` both written: a run killed between the two (the agent is saved first)
+    trains again, resuming from its last checkpoint, rather than being evaluated without its training record."""
+    return paths.agent.is_file() and paths.training.is_file()
+
+
 def is_complete(spec: RunSpec) -> bool:
-    """Has ``result.json``, or is trained on a scenario the evaluator does not score (e.g. Pendulum-v1)."""
+    """Trained (:func:`is_trained`) and, where the evaluator scores the scenario, evaluated (``result.json``);
+    a run on a scenario it does not score (e.g. Pendulum-v1) is complete once trained."""
     paths = RunPaths(spec.run_dir)
-    return paths.result.is_file() or (paths.agent.is_file() and not (spec.evaluate and is_auvbench(spec.scenario)))
+    return is_trained(paths) and (paths.result.is_file() or not (spec.evaluate and is_auvbench(spec.scenario)))
 
 
 def episodes_logged(monitor: Path) -> int:
@@ -381,8 +388,8 @@ def _run_locked(spec: RunSpec, on_episode: Callable[[int], None] | None) -> str:
     if is_complete(spec):
         return "skipped (complete)"
     paths = RunPaths(spec.run_dir)
-    did = "trained before" if paths.agent.is_file() else "trained"
-    if not paths.agent.is_file():
+    did = "trained before" if is_trained(paths) else "trained"
+    if not is_trained(paths):
         summary = train(spec, on_episode)
         if summary["resumed_from_episode"] is not None:
             did = f"resumed from episode {summary['resumed_from_episode']}"

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from baselines.algorithms import ALGORITHMS, EVALUATOR_ALGOS, STOCK_CLASSES
+from baselines.reference_plan import is_run_complete
 from baselines.train import RunPaths, RunSpec, evaluator_available, run
 
 SCENARIO = "auvbench/SingleObstacle-v0"
@@ -86,3 +87,20 @@ def test_a_trained_run_without_result_is_only_evaluated(trained):
     assert run(specs["et-ppo"]) == "trained before, result.json written"
     assert paths.agent.stat().st_mtime_ns == trained_at
     assert json.loads(paths.result.read_text())["agents"][0]["algo"] == "ppo"
+
+
+@pytest.mark.slow
+def test_a_run_killed_between_its_agent_and_its_training_record_trains_again(trained):
+    """``train`` saves ``agent.zip`` before ``training.json``: a run killed between the two was once evaluated as
+    "trained before", leaving a complete-looking run without its training record (``main_report`` then failed)."""
+    if not evaluator_available():
+        pytest.skip("auvbench.evaluate is not importable")
+    specs, _ = trained
+    paths = RunPaths(specs["et-sac"].run_dir)
+    paths.training.unlink()
+    paths.result.unlink()
+    assert not is_run_complete(specs["et-sac"].run_dir)
+    outcome = run(specs["et-sac"])
+    assert not outcome.startswith("trained before") and outcome.endswith("result.json written"), outcome
+    assert json.loads(paths.training.read_text())["timesteps"] > 0
+    assert is_run_complete(specs["et-sac"].run_dir)
