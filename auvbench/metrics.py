@@ -229,9 +229,17 @@ def read_monitor_csv(path: str | Path) -> MonitorLog:
             )
         returns, lengths, successes = [], [], []
         for row_number, row in enumerate(reader, start=1):
-            returns.append(float(row["r"]))
-            lengths.append(int(row["l"]))
-            successes.append(_parse_success(row["is_success"], path, row_number))
+            r, length, success = row["r"], row["l"], row["is_success"]
+            if r is None or length is None or success is None:  # csv gives None for the fields a row lacks
+                raise ValueError(f"{path}: row {row_number}: a short row {row!r} (still being written?)")
+            try:
+                returns.append(float(r))
+                lengths.append(int(length))
+            except ValueError:
+                raise ValueError(
+                    f"{path}: row {row_number}: r and l must be numbers, got {r!r} and {length!r}"
+                ) from None
+            successes.append(_parse_success(success, path, row_number))
     if not returns:
         raise ValueError(f"{path}: the Monitor file holds no episodes")
     return MonitorLog(np.array(returns, float), np.array(lengths, int), np.array(successes, bool))

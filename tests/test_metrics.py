@@ -116,6 +116,22 @@ def test_read_monitor_csv_names_bad_value(tmp_path) -> None:
         metrics.read_monitor_csv(path)
 
 
+@pytest.mark.parametrize(
+    ("last_row", "message"),
+    [
+        ("-2.0,1", r"row 2: a short row .* \(still being written\?\)"),  # was AttributeError on None.strip()
+        ("-2.0", r"row 2: a short row"),  # was TypeError from int(None)
+        ("x,1,0.1,True", r"row 2: r and l must be numbers, got 'x' and '1'"),
+    ],
+)
+def test_read_monitor_csv_names_a_half_written_row(tmp_path, last_row, message) -> None:
+    """``reference_plan status`` reads the logs of running runs, whose last row may be half written."""
+    path = tmp_path / "monitor.csv"
+    path.write_text('#{"t_start": 1.0}\nr,l,t,is_success\n-1.0,10,0.1,False\n' + last_row)
+    with pytest.raises(ValueError, match=message):
+        metrics.read_monitor_csv(path)
+
+
 def test_final_success_and_count() -> None:
     records = [make_record(), make_record(success=False, collision=True)]
     assert metrics.final_success(records) == 0.5
