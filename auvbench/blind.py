@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from gymnasium.vector import AutoresetMode
 
+from auvbench.cli_args import registered_scenario
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, get
 
 LOOKAHEAD = 8.0  # m: a waypoint counts as passed once the vehicle is this close to it or beyond it along track
@@ -167,12 +168,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         prog="python -m auvbench.blind",
         description="Choose the best blind route of the shipped family on training seeds; print its held-out success.",
     )
-    parser.add_argument("--scenario", required=True, help="a random scenario id, e.g. auvbench/RandomStatic-v3")
+    parser.add_argument(
+        "--scenario", type=registered_scenario, required=True, help="a random scenario id, e.g. RandomStatic-v3"
+    )
     parser.add_argument("--train-seeds", type=int, default=500, help="training seeds 0..N-1 to choose on (500)")
     parser.add_argument("--test-seeds", type=int, default=len(TEST_SEEDS), help="held-out seeds to score (1000)")
     parser.add_argument("--all", action="store_true", help="also print every route's training success")
     args = parser.parse_args(argv)
-    scenario = get(args.scenario)
+    scenario = args.scenario
     if not scenario.randomised:
         parser.error(f"--scenario: {scenario.gym_id} has one fixed layout; blind routes are scored on random ones")
     if not 1 <= args.train_seeds <= len(TRAIN_SEEDS):

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from auvbench.scenarios import Scenario
 
 
 def parse_env_kwarg(text: str) -> tuple[str, Any]:
@@ -17,3 +20,14 @@ def parse_env_kwarg(text: str) -> tuple[str, Any]:
         return key.strip(), json.loads(value)
     except json.JSONDecodeError:
         return key.strip(), value
+
+
+def registered_scenario(text: str) -> Scenario:
+    """A ``--scenario`` flag: a registered auvbench scenario (gym id or name; a bare name is its newest version),
+    else argparse's one-line usage error naming the registered ones."""
+    from auvbench.scenarios import get
+
+    try:
+        return get(text)
+    except KeyError as error:
+        raise argparse.ArgumentTypeError(str(error.args[0])) from None

@@ -8,25 +8,32 @@ from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 import gymnasium as gym
 
 import auvbench  # noqa: F401  (registers the ids)
+from auvbench.cli_args import registered_scenario
 from auvbench.controllers import AvoidanceController
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m auvbench.demo", description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", default="auvbench/SingleObstacle-v0", help="registered gym id")
+    parser.add_argument(
+        "--scenario", type=registered_scenario, default="auvbench/SingleObstacle-v0", help="registered gym id"
+    )
     parser.add_argument("--seed", type=int, default=0, help="reset seed (the layout of random scenarios)")
-    parser.add_argument("--out", default="demo.png", help="PNG file to write")
+    parser.add_argument("--out", type=Path, default=Path("demo.png"), help="PNG file to write")
     args = parser.parse_args(argv)
+    if not args.out.parent.is_dir():  # before the episode runs, not after
+        parser.error(f"--out: folder {args.out.parent} does not exist")
     try:
         from PIL import Image
     except ImportError:
         print('the demo needs matplotlib (it brings pillow): pip install "auvbench[plot]"', file=sys.stderr)
         return 1
-    with gym.make(args.scenario, render_mode="rgb_array") as env:
+    scenario_id = args.scenario.gym_id
+    with gym.make(scenario_id, render_mode="rgb_array") as env:
         env.reset(seed=args.seed)
         controller = AvoidanceController()
         terminated = truncated = False
@@ -37,7 +44,7 @@ def main(argv: list[str] | None = None) -> int:
         Image.fromarray(env.render()).save(args.out)
     outcome = "success" if info["is_success"] else "collision" if info["collision"] else "no success"
     closest = ", ".join(f"{d:.2f}" for d in info["min_distance"])
-    print(f"{args.scenario}: {outcome} after {steps} steps; closest obstacle centre distances (m): {closest}")
+    print(f"{scenario_id}: {outcome} after {steps} steps; closest obstacle centre distances (m): {closest}")
     print(f"saved {args.out}")
     return 0
 
