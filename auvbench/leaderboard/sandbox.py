@@ -28,10 +28,10 @@ from pathlib import Path
 from typing import Any
 
 MEMORY_LIMIT_BYTES = 2 * 2**30
-VERIFY_WORKERS = max(1, min(2, os.cpu_count() or 1))
-"""Sandboxed re-evaluations ``check`` and ``build --verify`` run at once: one single-threaded child per core, at
-most two (each may take ``MEMORY_LIMIT_BYTES``)."""
 """Address space of a re-evaluation (torch, numba and the evaluator take about 1 GiB of it)."""
+VERIFY_WORKERS = max(1, min(2, os.cpu_count() or 1))
+"""Sandboxed re-evaluations ``check`` and ``build`` run at once: one single-threaded child per core, at most two
+(each may take ``MEMORY_LIMIT_BYTES``)."""
 TIME_LIMIT_SECONDS = 600.0
 """Wall-clock time of a re-evaluation (the reference entries take a few seconds each)."""
 REEVALUATE = "auvbench.leaderboard.verify:reevaluate"
