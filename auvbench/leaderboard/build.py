@@ -173,10 +173,8 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
     numbers are the re-evaluation's (equal to the claim within the tolerance of :mod:`.verify`): a claim nudged
     within that tolerance shows and ranks as what the agents really do."""
     data, result = submission.data, submission.result
-    verified = verification is not None and verification.verified
-    scored = result
-    if verification is not None and verification.verified and verification.recomputed is not None:
-        scored = verification.recomputed
+    recomputed = verification.recomputed if verification is not None and verification.verified else None
+    scored = result if recomputed is None else recomputed
     metrics, per_agent = scored["metrics"], scored["per_agent"]
     version = result["scenario"]["version"]
     return {
@@ -218,7 +216,7 @@ def make_entry(submission: ValidSubmission, verification: Verification | None) -
         "submitter": data["submitter"],
         "date": data["date"],
         "links": data.get("links", []),
-        "verified": verified,
+        "verified": verification is not None and verification.verified,
         "verification": NOT_VERIFIED if verification is None else verification.summary(),
         "training_audit": submission.training_audit,
     }
@@ -362,11 +360,12 @@ def stale_outputs(root: Path, outputs: Mapping[str, str]) -> list[str]:
     path and hash exactly, ints as ints); the README table and the page must then be exactly what ``build``
     renders from it. Ranks come from the trajectory values, so two entries closer than the machines' spread
     that swap places fail the check (a rebuild on this machine's numbers settles it)."""
-    committed = _committed_document(root)
-    if committed is not None and committed != json.loads(outputs[LEADERBOARD_JSON]):
-        rebuilt = json.loads(outputs[LEADERBOARD_JSON])
-        if not compare(committed, rebuilt, EXACT, "leaderboard", skipped=frozenset(), typed=True):
-            outputs = {**render_outputs(root, committed), LEADERBOARD_JSON: dump_json(committed)}
+    committed, rebuilt = _committed_document(root), json.loads(outputs[LEADERBOARD_JSON])
+    within_tolerance = committed is not None and not compare(
+        committed, rebuilt, EXACT, "leaderboard", skipped=frozenset(), typed=True
+    )
+    if within_tolerance and committed != rebuilt:  # another CPU's trajectory values: the files render from them
+        outputs = {**render_outputs(root, committed), LEADERBOARD_JSON: dump_json(committed)}
     problems = []
     for rel, text in outputs.items():
         path = Path(root) / rel
