@@ -43,6 +43,7 @@ def checked_layout_seed(value: Any, field: str = "layout_seed") -> int:
         raise ValueError(f"{field} must be from 0 to 2**63 - 1, got {value}")
     return int(value)
 
+
 CORRIDOR_CELL = 1.0  # m, grid resolution of the corridor search
 CORRIDOR_CLEARANCE = 2.5  # m kept beyond every static unsafe circle by the corridor
 START_CLEARANCE = 10.0  # m beyond the unsafe circle: the vehicle cannot stop, so nothing may wait at its start
