@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -137,6 +138,8 @@ class AUVEnv(gym.Env):
         self.render_mode = render_mode
         self.model: VehicleModel = accelerate(get_model(dynamics))
         self._delta_max = self.model.delta_max
+        if reward_coefficients is not None and not isinstance(reward_coefficients, Mapping):
+            raise ValueError(f"reward_coefficients must be a dict of RewardConfig fields, got {reward_coefficients!r}")
         self.reward_config = RewardConfig.from_any(
             {**dict(self.scenario.reward_defaults), **(reward_coefficients or {}), "mode": reward}
         )
@@ -327,6 +330,10 @@ def _layout_overrides(
     if action_delay is not None:
         perturbations["action_delay"] = action_delay
     if rudder_failure is not None:
+        if not isinstance(rudder_failure, (RudderFailure, Mapping)):
+            raise ValueError(
+                f"rudder_failure must be a dict of step, kind and factor (or a RudderFailure), got {rudder_failure!r}"
+            )
         perturbations["rudder_failure"] = (
             rudder_failure if isinstance(rudder_failure, RudderFailure) else RudderFailure(**rudder_failure)
         )

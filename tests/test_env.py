@@ -141,6 +141,8 @@ def test_wrong_shape_and_clipping():
         ({"current": (0.3,)}, ValueError, "current"),
         ({"action_delay": -1}, ValueError, "action_delay"),
         ({"rudder_failure": {"step": 5, "kind": "melted"}}, ValueError, "melted"),
+        ({"rudder_failure": 5}, ValueError, "^rudder_failure must be a dict of step, kind and factor"),
+        ({"reward_coefficients": 5}, ValueError, "^reward_coefficients must be a dict of RewardConfig fields, got 5$"),
         ({"render_mode": "ascii"}, ValueError, "ascii"),
     ],
 )
