@@ -176,8 +176,12 @@ def post_step(
                     nearest_surface = surface
             # Measured distance (Eq. 1-2, body frame) and bearing (Eq. 3) with the sensor noise, for the observation,
             # as the single env computes them; the body-frame distance equals d up to rounding, so an obstacle beyond
-            # its reach by more than REACH_MARGIN (without noise) cannot fill a slot and is skipped.
-            if not (oracle or range_noisy[i] or d <= radius[i, j] + sensor_range[i] + REACH_MARGIN):
+            # its reach by more than REACH_MARGIN plus the size of its range noise (drawn already) cannot fill a
+            # slot and is skipped.
+            reach = radius[i, j] + sensor_range[i] + REACH_MARGIN
+            if range_noisy[i]:
+                reach += abs(noise[i, j, 0])
+            if not (oracle or d <= reach):
                 continue
             dx = px - x
             dy = py - y

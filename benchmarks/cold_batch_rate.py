@@ -29,10 +29,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--steps", type=int, default=100, help="batched steps per round")
     parser.add_argument("--num-envs", type=int, default=1024)
     parser.add_argument("--num-threads", type=int, default=1, help="AUVVectorEnv's num_threads")
+    parser.add_argument("--env", action="append", choices=MAIN_ENVS, help="only this id (repeatable); default: all")
     args = parser.parse_args(argv)
     threads = {"num_threads": args.num_threads} if args.num_threads != 1 else {}
     print(f"auvbench from {auvbench.__file__}")
-    for env_id in MAIN_ENVS:
+    for env_id in args.env or MAIN_ENVS:
         rates = []
         for round_seed in range(args.rounds):
             run = vector_env(env_id, args.num_envs, args.steps, "vector_entry_point", seed=round_seed, **threads)

@@ -73,8 +73,10 @@ def _assert_same_episodes(
         reached["obstacle term"] += info["reward_terms"]["obstacle"] != 0.0
         reach = [o.radius + world.layout.sensor_range for o in world.layout.obstacles]
         reached["obstacle out of reach"] += any(d > r + 1.0 for d, r in zip(info["obstacle_distances"], reach))
+        in_reach = sum(d <= r for d, r in zip(info["obstacle_distances"], reach))
         slots = out_fast[0][4:].reshape(-1, 2)
         seen = slots[slots[:, 0] < 1.0]
+        reached["range noise brings an obstacle into reach"] += bool(len(seen) > in_reach)
         reached["slot distance tie"] += bool(len(seen) > 1 and (seen[1:, 0] == seen[:-1, 0]).any())
         if out_fast[2] or out_fast[3]:
             for env in (fast, reference):
@@ -116,7 +118,7 @@ def test_the_equivalence_tests_reach_every_branch_of_the_step():
     reached += _assert_same_episodes("auvbench/RandomDynamic-v3", sensor_noise=(0.3, 0.05))
     expected = [
         "collision", "out_of_bounds", "is_success", "truncation", "unsafe entry", "obstacle term",
-        "obstacle out of reach", "slot distance tie",
+        "obstacle out of reach", "slot distance tie", "range noise brings an obstacle into reach",
     ]  # fmt: skip
     assert {name: reached[name] for name in expected if reached[name] == 0} == {}
 
