@@ -91,7 +91,7 @@ class RewardConfig:
             known = {f.name for f in fields(cls)}
             unknown = sorted(set(value) - known)
             if unknown:
-                raise TypeError(f"unknown reward field(s) {unknown}; valid fields are {sorted(known)}")
+                raise ValueError(f"unknown reward field(s) {unknown}; valid fields are {sorted(known)}")
             return cls(**value)
         raise TypeError(f"reward must be a RewardConfig, dict or mode name, got {type(value).__name__}")
 

@@ -137,6 +137,7 @@ def test_wrong_shape_and_clipping():
         ({"obstacle_slots": 0}, ValueError, "obstacle_slots"),
         ({"reward": "sparse"}, ValueError, "sparse"),
         ({"reward_coefficients": {"k_t": -1.0}}, ValueError, "k_t"),
+        ({"reward_coefficients": {"k_zz": 1.0}}, ValueError, r"^unknown reward field\(s\) \['k_zz'\]; valid fields "),
         ({"sensor_range": -2.0}, ValueError, "sensor_range"),
         ({"current": (0.3,)}, ValueError, "current"),
         ({"action_delay": -1}, ValueError, "action_delay"),

@@ -108,7 +108,7 @@ def test_reward_config_errors_name_the_field():
         RewardConfig(mode="sparse")
     with pytest.raises(ValueError, match="k_o2"):
         RewardConfig(k_o2=-1.0)
-    with pytest.raises(TypeError, match="k_o3"):
+    with pytest.raises(ValueError, match="k_o3"):
         RewardConfig.from_any({"k_o3": 1.0})
 
 

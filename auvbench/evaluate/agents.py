@@ -22,21 +22,30 @@ MAKE_ARGUMENTS = ("max_episode_steps", "autoreset", "apply_api_compatibility", "
 """``gymnasium.make`` arguments that would change the registered task or its checks, not the env's kwargs."""
 
 
-def refuse_task_overrides(env_kwargs: Mapping[str, Any]) -> None:
-    """One-line ``ValueError`` for an env kwarg that is not the env's own: ``scenario`` (``gymnasium.make`` lets it
-    replace the registered id's scenario, and the result would carry an id it did not run) or one of
-    :data:`MAKE_ARGUMENTS`."""
+def task_overrides(env_kwargs: Mapping[str, Any]) -> list[str]:
+    """The env kwargs that are not the env's own, one line each (``env_kwargs.<key>: <value>: why``): ``scenario``
+    (``gymnasium.make`` lets it replace the registered id's scenario, and the result would carry an id it did not
+    run) and :data:`MAKE_ARGUMENTS`. The evaluator refuses the first; the leaderboard's validator lists them all."""
+    problems = [
+        f"env_kwargs.{key}: {env_kwargs[key]!r}: gymnasium.make's own argument, not an env kwarg "
+        "(it changes the registered task or its checks)"
+        for key in MAKE_ARGUMENTS
+        if key in env_kwargs
+    ]
     if "scenario" in env_kwargs:
-        raise ValueError(
-            f"env_kwargs.scenario: {env_kwargs['scenario']!r}: the scenario is the evaluated id (--scenario), "
-            "an env kwarg may not replace it"
+        problems.insert(
+            0,
+            f"env_kwargs.scenario: {env_kwargs['scenario']!r}: the scenario is the evaluated id, an env kwarg may "
+            "not replace it",
         )
-    for key in MAKE_ARGUMENTS:
-        if key in env_kwargs:
-            raise ValueError(
-                f"env_kwargs.{key}: {env_kwargs[key]!r}: gymnasium.make's own argument, not an env kwarg "
-                "(it changes the registered task or its checks)"
-            )
+    return problems
+
+
+def refuse_task_overrides(env_kwargs: Mapping[str, Any]) -> None:
+    """One-line ``ValueError`` for the first of :func:`task_overrides`."""
+    problems = task_overrides(env_kwargs)
+    if problems:
+        raise ValueError(problems[0])
 
 
 def evaluate_agent(

@@ -21,7 +21,7 @@ from pathlib import Path, PurePosixPath
 from typing import Any
 
 from auvbench import scenarios
-from auvbench.evaluate.agents import MAKE_ARGUMENTS
+from auvbench.evaluate.agents import task_overrides
 from auvbench.evaluate.loading import sha256_file
 from auvbench.leaderboard.schema import load_schema, result_problems, schema_problems
 from auvbench.scenarios.protocol import canonical_protocol
@@ -226,23 +226,13 @@ def _check_evaluation(result: Mapping[str, Any], where: str, randomised: bool) -
     """The scenario version's canonical protocol (seeds, episodes, deterministic actions) and no env kwarg
     that overrides the registered task."""
     evaluation = result["evaluation"]
-    problems = [
-        f"{where}.evaluation.env_kwargs.{key}: {evaluation['env_kwargs'][key]!r}: gymnasium.make's own "
-        "argument, not allowed on the leaderboard (it changes the registered task)"
-        for key in MAKE_ARGUMENTS
-        if key in evaluation["env_kwargs"]
-    ]
+    problems = [f"{where}.evaluation.{problem}" for problem in task_overrides(evaluation["env_kwargs"])]
     problems += [
         f"{where}.evaluation.env_kwargs.{key}: {evaluation['env_kwargs'][key]!r}: shapes the env's info only, not a "
         "task: evaluate without it"
         for key in SHAPE_ONLY_KWARGS
         if key in evaluation["env_kwargs"]
     ]
-    if "scenario" in evaluation["env_kwargs"]:
-        problems.append(
-            f"{where}.evaluation.env_kwargs.scenario: {evaluation['env_kwargs']['scenario']!r}: the scenario is "
-            f"{where}.scenario.id, an env kwarg may not replace it"
-        )
     version = result["scenario"]["version"]
     protocol = canonical_protocol(randomised, version)
     name = f"{scenario_name(result['scenario'])}-v{version}"

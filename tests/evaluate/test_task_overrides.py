@@ -16,8 +16,8 @@ def test_a_scenario_kwarg_is_refused_before_anything_runs(capsys):
     argv = [AGENT, "--scenario", "auvbench/MultiObstacle-v0", "--env-kwarg", 'scenario="SingleObstacle-v0"']
     assert main(argv) == 1
     assert capsys.readouterr().err == (
-        "auvbench.evaluate: error: env_kwargs.scenario: 'SingleObstacle-v0': the scenario is the evaluated id "
-        "(--scenario), an env kwarg may not replace it\n"
+        "auvbench.evaluate: error: env_kwargs.scenario: 'SingleObstacle-v0': the scenario is the evaluated id, "
+        "an env kwarg may not replace it\n"
     )
     with pytest.raises(ValueError, match=r"^env_kwargs\.scenario: "):
         evaluate_agent_files([AGENT], "auvbench/MultiObstacle-v0", env_kwargs={"scenario": "SingleObstacle-v0"})

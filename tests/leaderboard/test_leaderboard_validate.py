@@ -188,8 +188,13 @@ def test_protocol_episodes_must_match_the_monitor_logs(repo, make_submission):
 def test_env_kwargs_may_not_change_the_registered_task(repo, make_submission):
     path, _ = make_submission(edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(max_episode_steps=900))
     assert problems_of(path, repo) == [
-        "$.result.evaluation.env_kwargs.max_episode_steps: 900: gymnasium.make's own argument, not allowed on "
-        "the leaderboard (it changes the registered task)"
+        "$.result.evaluation.env_kwargs.max_episode_steps: 900: gymnasium.make's own argument, not an env kwarg "
+        "(it changes the registered task or its checks)"
+    ]
+    path, _ = make_submission(edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(scenario="Other-v0"))
+    assert problems_of(path, repo) == [
+        "$.result.evaluation.env_kwargs.scenario: 'Other-v0': the scenario is the evaluated id, an env kwarg may "
+        "not replace it"
     ]
     path, _ = make_submission(edit=lambda d: d["result"]["evaluation"]["env_kwargs"].update(info_format="arrays"))
     assert problems_of(path, repo) == [
