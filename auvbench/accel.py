@@ -26,7 +26,7 @@ import math
 import os
 import types
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from functools import cache
 from typing import Any
@@ -38,7 +38,7 @@ from auvbench.dynamics import state as state_module
 from auvbench.dynamics.state import wrap_angle_array
 
 ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
-KERNELS = ("post_step", "move_obstacles", "put_barrier_layouts", "scaled_noise")  # the loops of auvbench.vector_kernels
+KERNELS = ("post_step", "move_obstacles", "put_barrier_layouts", "sensor_noise")  # the loops of auvbench.vector_kernels
 _THREADED = ("post_step", "move_obstacles")  # those compiled with parallel=True for num_threads > 1
 
 # The hot-path functions of each model module, callees first.
@@ -277,6 +277,17 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}{suffix}")
         module_globals[name] = numba.njit(cache=True, parallel=parallel and name in _THREADED)(clone)
     return {name: module_globals[name] for name in KERNELS}
+
+
+def generator_list(generators: list[np.random.Generator]) -> Sequence[np.random.Generator]:
+    """The generators as the compiled ``sensor_noise`` takes them: a numba typed ``List`` holding the same objects
+    (a draw in the loop advances the generator's own state), or the list itself without numba. Building the typed
+    list costs 0.7-1 s in a process, once (numba compiles the list's code for the generator type)."""
+    if not numba_available():
+        return generators
+    from numba.typed import List
+
+    return List(generators)
 
 
 def _compiled_hypot(digest: str) -> Callable[[float, float], float]:

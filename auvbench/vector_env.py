@@ -7,7 +7,7 @@ the same trajectories to 1e-9 for the same seeds and actions (``tests/test_vecto
 * Seeding as gymnasium's vector envs: ``reset(seed=s)`` seeds sub-env ``i`` with ``s + i`` (a list gives one seed
   per env); each sub-env has its own generator, used exactly as the single env uses its ``np_random`` (the
   random layout seed of a reset without seed, then the sensor noise), so noisy variants draw the same numbers
-  (drawn ahead in blocks per sub-env, :mod:`auvbench.normal_streams`, and handed out in the same order).
+  (in one compiled loop over the sub-envs' generators, :func:`auvbench.vector_kernels.sensor_noise`).
 * Random layouts come from each sub-env's layout seed (``options["layout_seed"]``, an int or one per env, else
   the reset seed, else a training seed drawn from its generator), like the single env.
 * Autoreset: gymnasium 1.x's next-step mode (default): the step after an episode ends resets that sub-env
@@ -45,6 +45,7 @@ from gymnasium.vector.utils import batch_space
 from auvbench.accel import (
     batch_stepper,
     check_num_threads,
+    generator_list,
     kernel_threads,
     numba_available,
     vector_kernel_functions,
@@ -53,7 +54,6 @@ from auvbench.array_info import REWARD_PREFIX
 from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
-from auvbench.normal_streams import NormalStreams
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation, blind_out
 from auvbench.reward import TERM_NAMES, coefficient_vector
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec, checked_layout_seed
@@ -188,8 +188,10 @@ class AUVVectorEnv(VectorEnv):
         # Barrier layouts (the v1 random scenarios) are drawn straight into the tables, many at once; env kwargs
         # that replace layout values take the spec path.
         self._draws_barriers = isinstance(self.scenario.random, BarrierLayoutConfig) and not self.template._overrides
-        self._rngs: list[np.random.Generator | None] = [None] * num_envs
-        self._normals = NormalStreams(self._rngs)  # their sensor noise, drawn ahead in blocks
+        # One generator per sub-env, reseeded in place (the compiled noise loop holds them: accel.generator_list).
+        self._rngs = [np.random.Generator(np.random.PCG64(0)) for _ in range(num_envs)]
+        self._seeded = np.zeros(num_envs, dtype=bool)  # whether sub-env i's generator was seeded by a reset
+        self._noise_generators: Sequence[np.random.Generator] | None = None  # built on the first noise draw
         n, k = num_envs, self.slots
         self.layout_seed = np.zeros(n, dtype=np.int64)
         # Every per-layout constant lives in one float table and one bool table (a reset is one row copy each);
@@ -255,10 +257,10 @@ class AUVVectorEnv(VectorEnv):
         self._step_dynamics = batch_stepper(self.model, parallel=self._threaded)
         kernels = vector_kernel_functions(parallel=self._threaded)
         self._post_step, self._move_kernel = kernels["post_step"], kernels["move_obstacles"]
-        self._put_barriers, self._scaled_noise = kernels["put_barrier_layouts"], kernels["scaled_noise"]
+        self._put_barriers, self._sensor_noise_kernel = kernels["put_barrier_layouts"], kernels["sensor_noise"]
 
     _VIEWS = ("_static", "collision", "out_of_bounds", "success")
-    _COMPILED = ("_step_dynamics", "_post_step", "_move_kernel", "_put_barriers", "_scaled_noise")
+    _COMPILED = ("_step_dynamics", "_post_step", "_move_kernel", "_put_barriers", "_sensor_noise_kernel")
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickling and ``copy.deepcopy``: everything but the views of the tables and flags (a copied view would
@@ -266,6 +268,7 @@ class AUVVectorEnv(VectorEnv):
         state = self.__dict__.copy()
         for name in (*self._VIEWS, *self._COMPILED):
             del state[name]
+        state["_noise_generators"] = None  # a numba typed List of the generators: rebuilt from _rngs when needed
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -327,9 +330,9 @@ class AUVVectorEnv(VectorEnv):
                 elif seeds[i] is not None:
                     checked_layout_seed(seeds[i], f"the seed of sub-env {i}")
         for i in indices:
-            if seeds[i] is not None or self._rngs[i] is None:
-                self._rngs[i] = seeding.np_random(seeds[i])[0]
-                self._normals.forget(i)
+            if seeds[i] is not None or not self._seeded[i]:
+                self._rngs[i].bit_generator.state = seeding.np_random(seeds[i])[0].bit_generator.state
+                self._seeded[i] = True
         with kernel_threads(self.num_threads):
             self._reset_envs(indices, seeds, layout_seeds)
         self._needs_reset[indices] = False
@@ -350,7 +353,6 @@ class AUVVectorEnv(VectorEnv):
                 elif seeds[i] is not None:
                     self.layout_seed[i] = int(seeds[i])
                 else:
-                    self._normals.release(i)
                     self.layout_seed[i] = int(self._rngs[i].integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
         if self._draws_barriers:
             self._put_barrier_layouts(indices)
@@ -527,15 +529,15 @@ class AUVVectorEnv(VectorEnv):
         """Range and bearing noise (m, rad) of the sub-envs ``rows``, for ``items[r]`` measured items each, as one
         ``(len(rows), max(items), 2)`` array (zero past a row's items and where a std is zero).
 
-        Drawn in the single env's order by :func:`auvbench.vector_kernels.scaled_noise`: per item its range, then
-        its bearing, each only if its std is positive (``bearing_std * z`` is added to the bearing,
-        ``range_std * z`` to the range, as ``EventTriggeredObservation.observe`` does)."""
+        Drawn in the single env's order by :func:`auvbench.vector_kernels.sensor_noise` from each sub-env's own
+        generator: per item its range, then its bearing, each only if its std is positive (``bearing_std * z`` is
+        added to the bearing, ``range_std * z`` to the range, as ``EventTriggeredObservation.observe`` does)."""
         s = self._static
         bearing_std = s["bearing_std"] if with_bearing else self._zeros
-        per_item = (s["range_std"][rows] > 0.0).astype(np.int64) + (bearing_std[rows] > 0.0)
-        normals, start = self._normals.reserve(rows, items * per_item)
+        if self._noise_generators is None:
+            self._noise_generators = generator_list(self._rngs)
         noise = np.empty((len(rows), int(items.max()) if items.size else 0, 2))
-        self._scaled_noise(rows, start, items, s["range_std"], bearing_std, normals, noise)
+        self._sensor_noise_kernel(rows, items, s["range_std"], bearing_std, self._noise_generators, noise)
         return noise
 
     def _sonar(self, rows: np.ndarray | slice) -> np.ndarray:

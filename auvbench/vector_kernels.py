@@ -294,30 +294,29 @@ def move_obstacles(
             positions[i, j, 1] = py + vy * dt
 
 
-def scaled_noise(
+def sensor_noise(
     rows: np.ndarray,  # (R,) the sub-envs whose noise is drawn
-    start: np.ndarray,  # (R,) where each row's normals start in ``normals`` (NormalStreams.reserve)
     items: np.ndarray,  # (R,) measured items per row (obstacles, or sonar rays)
     range_std: np.ndarray,  # (N,) m
     bearing_std: np.ndarray,  # (N,) rad; zero for no bearing noise
-    normals: np.ndarray,  # (N, block) standard normals
+    generators,  # (N,) each sub-env's np.random.Generator (a numba typed List when compiled)
     out: np.ndarray,  # (R, >= max items, 2) out: range and bearing noise of item j of row r (zero past its items)
 ) -> None:
     """Sensor noise in the single env's order (``observations.measured_obstacles``): per item its range, then its
-    bearing, each a standard normal times its std, drawn only where the std is positive."""
+    bearing, each ``std * generator.standard_normal()``, drawn only where the std is positive. Compiled, numba draws
+    numpy's own normals from the generator and advances its state in place (``benchmarks/noise_draws.py`` checks
+    the values), so a sub-env's stream is the single env's draw for draw."""
     for r in range(rows.shape[0]):
         i = rows[r]
-        position = start[r]
+        generator = generators[i]
         for j in range(out.shape[1]):
             range_noise = 0.0
             bearing_noise = 0.0
             if j < items[r]:
                 if range_std[i] > 0.0:
-                    range_noise = range_std[i] * normals[i, position]
-                    position += 1
+                    range_noise = range_std[i] * generator.standard_normal()
                 if bearing_std[i] > 0.0:
-                    bearing_noise = bearing_std[i] * normals[i, position]
-                    position += 1
+                    bearing_noise = bearing_std[i] * generator.standard_normal()
             out[r, j, 0] = range_noise
             out[r, j, 1] = bearing_noise
 

@@ -10,6 +10,8 @@ Run: ``python benchmarks/cold_batch_rate.py``; for another revision, with auvben
 from __future__ import annotations
 
 import argparse
+import cProfile
+import pstats
 import sys
 import time
 from pathlib import Path
@@ -30,6 +32,10 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--num-envs", type=int, default=1024)
     parser.add_argument("--num-threads", type=int, default=1, help="AUVVectorEnv's num_threads")
     parser.add_argument("--env", action="append", choices=MAIN_ENVS, help="only this id (repeatable); default: all")
+    parser.add_argument(
+        "--profile", action="store_true", help="also profile one more round: the shares of the step kernel, the RK4 "
+        "and the sensor noise, and the step kernel's time relative to the RK4's (a ratio a busy machine moves less)"
+    )
     args = parser.parse_args(argv)
     threads = {"num_threads": args.num_threads} if args.num_threads != 1 else {}
     print(f"auvbench from {auvbench.__file__}")
@@ -45,6 +51,25 @@ def main(argv: list[str] | None = None) -> None:
             f"{env_id} x{args.num_envs}, {args.num_threads} thread(s): {np.median(rates):,.0f} env-steps/s "
             f"(median of {args.rounds} rounds)"
         )
+        if args.profile:
+            print(f"  {profile(run)}")
+
+
+def profile(run) -> str:
+    """One more call of ``run`` under cProfile: total time, and the step kernel's, RK4's and noise's parts."""
+    profiler = cProfile.Profile()
+    profiler.enable()
+    run()
+    profiler.disable()
+    stats = pstats.Stats(profiler).stats  # (file, line, name) -> (calls, calls, own time, cumulative time, callers)
+    total = sum(entry[2] for entry in stats.values())
+    own = {name: entry[2] for (_, _, name), entry in stats.items()}
+    cumulative = {name: entry[3] for (_, _, name), entry in stats.items()}
+    kernel, rk4, noise = own["post_step"], own["remus100_substep"], cumulative.get("_sensor_noise", 0.0)
+    return (
+        f"profiled: {total * 1e3:.0f} ms; step kernel {kernel / total:.0%}, RK4 {rk4 / total:.0%}, sensor noise "
+        f"{noise / total:.0%}; step kernel / RK4 {kernel / rk4:.2f}"
+    )
 
 
 if __name__ == "__main__":
