@@ -39,7 +39,7 @@ from auvbench.dynamics.state import wrap_angle_array
 
 ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
 KERNELS = ("post_step", "move_obstacles", "put_barrier_layouts", "sensor_noise")  # the loops of auvbench.vector_kernels
-_THREADED = ("post_step", "move_obstacles")  # those compiled with parallel=True for num_threads > 1
+_THREADED = ("post_step", "move_obstacles", "sensor_noise")  # compiled with parallel=True for num_threads > 1
 
 # The hot-path functions of each model module, callees first.
 _HOT_PATHS: dict[str, tuple[types.ModuleType, tuple[str, ...]]] = {

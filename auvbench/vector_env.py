@@ -435,17 +435,15 @@ class AUVVectorEnv(VectorEnv):
         (:func:`auvbench.vector_kernels.post_step`, compiled by numba), drawing their sensor noise first as the
         single env does; a sonar observation is then cast over the batch (:meth:`_sonar`)."""
         s = self._static
-        n = self.num_envs
-        range_on = np.zeros(n, dtype=bool)
-        bearing_on = np.zeros(n, dtype=bool)
         noise = self._noise_table
-        noisy = rows[(s["range_std"][rows] > 0.0) | (s["bearing_std"][rows] > 0.0)]
         sonar = self._sonar_header is not None
-        if noisy.size and not sonar:  # the sonar draws its noise per ray, not per obstacle
-            drawn = self._sensor_noise(noisy, s["mask"][noisy].sum(axis=1))
-            noise[noisy, : drawn.shape[1]] = drawn
-            range_on[noisy] = s["range_std"][noisy] > 0.0
-            bearing_on[noisy] = s["bearing_std"][noisy] > 0.0
+        if sonar:  # the sonar draws its noise per ray, not per obstacle
+            range_on = bearing_on = np.zeros(self.num_envs, dtype=bool)
+        else:
+            range_on, bearing_on = s["range_std"] > 0.0, s["bearing_std"] > 0.0
+            noisy = rows[range_on[rows] | bearing_on[rows]]
+            if noisy.size:
+                self._sensor_noise(noisy, s["mask"][noisy].sum(axis=1), out=noise)
         oracle = isinstance(self.observation_type, OracleObservation)
         arguments = StepArrays(
             rows=rows,
@@ -525,9 +523,12 @@ class AUVVectorEnv(VectorEnv):
 
     # Observation -------------------------------------------------------------------------------------------
 
-    def _sensor_noise(self, rows: np.ndarray, items: np.ndarray, with_bearing: bool = True) -> np.ndarray:
-        """Range and bearing noise (m, rad) of the sub-envs ``rows``, for ``items[r]`` measured items each, as one
-        ``(len(rows), max(items), 2)`` array (zero past a row's items and where a std is zero).
+    def _sensor_noise(
+        self, rows: np.ndarray, items: np.ndarray, with_bearing: bool = True, out: np.ndarray | None = None
+    ) -> np.ndarray:
+        """Range and bearing noise (m, rad) of the sub-envs ``rows``, for ``items[r]`` measured items each, written
+        into ``out[rows[r], j]`` (a fresh ``(num_envs, max(items), 2)`` array by default, and returned); zero past a
+        row's items and where a std is zero.
 
         Drawn in the single env's order by :func:`auvbench.vector_kernels.sensor_noise` from each sub-env's own
         generator: per item its range, then its bearing, each only if its std is positive (``bearing_std * z`` is
@@ -536,9 +537,10 @@ class AUVVectorEnv(VectorEnv):
         bearing_std = s["bearing_std"] if with_bearing else self._zeros
         if self._noise_generators is None:
             self._noise_generators = generator_list(self._rngs)
-        noise = np.empty((len(rows), int(items.max()) if items.size else 0, 2))
-        self._sensor_noise_kernel(rows, items, s["range_std"], bearing_std, self._noise_generators, noise)
-        return noise
+        if out is None:
+            out = np.empty((self.num_envs, int(items.max()) if items.size else 0, 2))
+        self._sensor_noise_kernel(rows, items, s["range_std"], bearing_std, self._noise_generators, out)
+        return out
 
     def _sonar(self, rows: np.ndarray | slice) -> np.ndarray:
         """``SonarObservation.observe`` over the batch: rays x obstacles, nearest surface hit per ray."""
@@ -563,7 +565,7 @@ class AUVVectorEnv(VectorEnv):
         if local.size:
             noisy = indices[local]
             rays = np.full(len(noisy), len(self._sonar_angles))
-            range_noise = self._sensor_noise(noisy, rays, with_bearing=False)[..., 0]
+            range_noise = self._sensor_noise(noisy, rays, with_bearing=False)[noisy, :, 0]
             hit[local] = np.minimum(sensor_range[local], np.maximum(0.0, hit[local] + range_noise))
         return hit / sensor_range
 

@@ -300,13 +300,14 @@ def sensor_noise(
     range_std: np.ndarray,  # (N,) m
     bearing_std: np.ndarray,  # (N,) rad; zero for no bearing noise
     generators,  # (N,) each sub-env's np.random.Generator (a numba typed List when compiled)
-    out: np.ndarray,  # (R, >= max items, 2) out: range and bearing noise of item j of row r (zero past its items)
+    out: np.ndarray,  # (N, >= max items, 2) out: range and bearing noise of item j of sub-env rows[r] (zero past
+    # its items); the other sub-envs' rows are left as they are
 ) -> None:
     """Sensor noise in the single env's order (``observations.measured_obstacles``): per item its range, then its
     bearing, each ``std * generator.standard_normal()``, drawn only where the std is positive. Compiled, numba draws
     numpy's own normals from the generator and advances its state in place (``benchmarks/noise_draws.py`` checks
     the values), so a sub-env's stream is the single env's draw for draw."""
-    for r in range(rows.shape[0]):
+    for r in prange(rows.shape[0]):  # each sub-env draws from its own generator: any thread count, the same values
         i = rows[r]
         generator = generators[i]
         for j in range(out.shape[1]):
@@ -317,8 +318,8 @@ def sensor_noise(
                     range_noise = range_std[i] * generator.standard_normal()
                 if bearing_std[i] > 0.0:
                     bearing_noise = bearing_std[i] * generator.standard_normal()
-            out[r, j, 0] = range_noise
-            out[r, j, 1] = bearing_noise
+            out[i, j, 0] = range_noise
+            out[i, j, 1] = bearing_noise
 
 
 def put_barrier_layouts(
