@@ -16,6 +16,7 @@ vectorised dynamics differ from the scalar kernel by about 1e-14).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -299,7 +300,7 @@ def sensor_noise(
     items: np.ndarray,  # (R,) measured items per row (obstacles, or sonar rays)
     range_std: np.ndarray,  # (N,) m
     bearing_std: np.ndarray,  # (N,) rad; zero for no bearing noise
-    generators,  # (N,) each sub-env's np.random.Generator (a numba typed List when compiled)
+    generators: Sequence[np.random.Generator],  # (N,) each sub-env's generator (a numba typed List when compiled)
     out: np.ndarray,  # (N, >= max items, 2) out: range and bearing noise of item j of sub-env rows[r] (zero past
     # its items); the other sub-envs' rows are left as they are
 ) -> None:
