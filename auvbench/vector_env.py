@@ -528,7 +528,7 @@ class AUVVectorEnv(VectorEnv):
     ) -> np.ndarray:
         """Range and bearing noise (m, rad) of the sub-envs ``rows``, for ``items[r]`` measured items each, written
         into ``out[rows[r], j]`` (a fresh ``(num_envs, max(items), 2)`` array by default, and returned); zero past a
-        row's items and where a std is zero.
+        row's items and where a std is zero, and the rows of the other sub-envs not written.
 
         Drawn in the single env's order by :func:`auvbench.vector_kernels.sensor_noise` from each sub-env's own
         generator: per item its range, then its bearing, each only if its std is positive (``bearing_std * z`` is
