@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import argparse
+import io
 import sys
 from pathlib import Path
 
@@ -15,6 +16,7 @@ import gymnasium as gym
 import auvbench  # noqa: F401  (registers the ids)
 from auvbench.cli_args import registered_scenario
 from auvbench.controllers import AvoidanceController
+from auvbench.files import write_atomic_bytes
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -23,9 +25,13 @@ def main(argv: list[str] | None = None) -> int:
         "--scenario", type=registered_scenario, default="auvbench/SingleObstacle-v0", help="registered gym id"
     )
     parser.add_argument("--seed", type=int, default=0, help="reset seed (the layout of random scenarios)")
-    parser.add_argument("--out", type=Path, default=Path("demo.png"), help="PNG file to write")
+    parser.add_argument(
+        "--out", type=Path, default=Path("demo.png"), help="PNG file to write (replaced if it exists, atomically)"
+    )
     args = parser.parse_args(argv)
-    if not args.out.parent.is_dir():  # before the episode runs, not after
+    if args.out.suffix.lower() != ".png":  # before the episode runs, not after
+        parser.error(f"--out: {args.out} must be a .png file")
+    if not args.out.parent.is_dir():
         parser.error(f"--out: folder {args.out.parent} does not exist")
     try:
         from PIL import Image
@@ -41,7 +47,9 @@ def main(argv: list[str] | None = None) -> int:
         while not (terminated or truncated):
             _, _, terminated, truncated, info = env.step(controller(env))
             steps += 1
-        Image.fromarray(env.render()).save(args.out)
+        picture = io.BytesIO()
+        Image.fromarray(env.render()).save(picture, format="PNG")
+    write_atomic_bytes(args.out, picture.getvalue())
     outcome = "success" if info["is_success"] else "collision" if info["collision"] else "no success"
     closest = ", ".join(f"{d:.2f}" for d in info["min_distance"])
     print(f"{scenario_id}: {outcome} after {steps} steps; closest obstacle centre distances (m): {closest}")

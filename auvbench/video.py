@@ -11,6 +11,7 @@ The frames are the env's own ``rgb_array`` frames (numpy, about a millisecond ea
 from __future__ import annotations
 
 import argparse
+import io
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -19,8 +20,10 @@ import gymnasium as gym
 import numpy as np
 
 import auvbench.scenarios  # also registers the ids
+from auvbench.cli_args import registered_scenario
 from auvbench.controllers import AvoidanceController
 from auvbench.extras import MissingExtraError, require_extra
+from auvbench.files import write_atomic_bytes
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig
 
 
@@ -44,7 +47,8 @@ def episode_frames(scenario: str, seed: int, every: int = 1) -> tuple[list[np.nd
 
 
 def write_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float, scale: float = 1.0) -> Path:
-    """Write ``frames`` (uint8 RGB arrays) as a looping GIF at ``fps`` frames per second, resized by ``scale``."""
+    """Write ``frames`` (uint8 RGB arrays) as a looping GIF at ``fps`` frames per second, resized by ``scale``
+    (atomically: an existing file is replaced only by the finished GIF)."""
     require_extra("video", "writing a GIF")
     from PIL import Image
 
@@ -56,30 +60,37 @@ def write_gif(frames: Sequence[np.ndarray], path: str | Path, fps: float, scale:
     palette = images[-1].quantize(colors=32, method=Image.Quantize.MEDIANCUT)
     paletted = [image.quantize(palette=palette, dither=Image.Dither.NONE) for image in images]
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    paletted[0].save(path, save_all=True, append_images=paletted[1:], duration=int(1000 / fps), loop=0)
+    gif = io.BytesIO()
+    paletted[0].save(gif, format="GIF", save_all=True, append_images=paletted[1:], duration=int(1000 / fps), loop=0)
+    write_atomic_bytes(path, gif.getvalue())
     return path
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m auvbench.video", description=__doc__.splitlines()[0])
-    parser.add_argument("--scenario", default="auvbench/DynamicObstacle-v0", help="registered gym id")
+    parser.add_argument(
+        "--scenario", type=registered_scenario, default="auvbench/DynamicObstacle-v0", help="registered gym id"
+    )
     parser.add_argument("--seed", type=int, default=0, help="reset seed (the layout of random scenarios)")
-    parser.add_argument("--out", type=Path, default=Path("episode.gif"), help="GIF file to write")
+    parser.add_argument(
+        "--out", type=Path, default=Path("episode.gif"), help="GIF file to write (replaced if it exists, atomically)"
+    )
     parser.add_argument("--every", type=int, default=2, help="keep every N-th step's frame (default 2)")
     parser.add_argument("--fps", type=float, default=12.0, help="frames per second of the GIF (default 12)")
     parser.add_argument("--scale", type=float, default=0.5, help="resize factor of the 720x480 frames (default 0.5)")
     args = parser.parse_args(argv)
     if args.every < 1 or args.fps <= 0 or not 0 < args.scale <= 1:
         parser.error("--every must be >= 1, --fps > 0 and --scale in (0, 1]")
+    if args.out.suffix.lower() != ".gif":  # before the episode runs, not after
+        parser.error(f"--out: {args.out} must be a .gif file")
     try:
-        frames, info = episode_frames(args.scenario, args.seed, args.every)
+        frames, info = episode_frames(args.scenario.gym_id, args.seed, args.every)
         path = write_gif(frames, args.out, args.fps, args.scale)
     except MissingExtraError as error:
         print(f"error: {error}", file=sys.stderr)
         return 1
     outcome = "success" if info.get("is_success") else "collision" if info.get("collision") else "no success"
-    print(f"{args.scenario}: {outcome}; {len(frames)} frames -> {path} ({path.stat().st_size / 1e3:.0f} kB)")
+    print(f"{args.scenario.gym_id}: {outcome}; {len(frames)} frames -> {path} ({path.stat().st_size / 1e3:.0f} kB)")
     return 0
 
 
