@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Callable
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -31,3 +33,16 @@ def registered_scenario(text: str) -> Scenario:
         return get(text)
     except KeyError as error:
         raise argparse.ArgumentTypeError(str(error.args[0])) from None
+
+
+def file_with_suffix(suffix: str) -> Callable[[str], Path]:
+    """An ``--out`` flag's type: a path ending in ``suffix`` (``".png"``, any case), else argparse's one-line usage
+    error, so a name the picture writer cannot encode is refused before the episode runs."""
+
+    def parse(text: str) -> Path:
+        path = Path(text)
+        if path.suffix.lower() != suffix:
+            raise argparse.ArgumentTypeError(f"{text} must be a {suffix} file")
+        return path
+
+    return parse

@@ -14,7 +14,7 @@ from pathlib import Path
 import gymnasium as gym
 
 import auvbench  # noqa: F401  (registers the ids)
-from auvbench.cli_args import registered_scenario
+from auvbench.cli_args import file_with_suffix, registered_scenario
 from auvbench.controllers import AvoidanceController
 from auvbench.files import write_atomic_bytes
 
@@ -26,11 +26,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--seed", type=int, default=0, help="reset seed (the layout of random scenarios)")
     parser.add_argument(
-        "--out", type=Path, default=Path("demo.png"), help="PNG file to write (replaced if it exists, atomically)"
+        "--out",
+        type=file_with_suffix(".png"),
+        default=Path("demo.png"),
+        help="PNG file to write (replaced if it exists, atomically)",
     )
     args = parser.parse_args(argv)
-    if args.out.suffix.lower() != ".png":  # before the episode runs, not after
-        parser.error(f"--out: {args.out} must be a .png file")
     if not args.out.parent.is_dir():
         parser.error(f"--out: folder {args.out.parent} does not exist")
     try:

@@ -20,7 +20,7 @@ import gymnasium as gym
 import numpy as np
 
 import auvbench.scenarios  # also registers the ids
-from auvbench.cli_args import registered_scenario
+from auvbench.cli_args import file_with_suffix, registered_scenario
 from auvbench.controllers import AvoidanceController
 from auvbench.extras import MissingExtraError, require_extra
 from auvbench.files import write_atomic_bytes
@@ -73,7 +73,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     parser.add_argument("--seed", type=int, default=0, help="reset seed (the layout of random scenarios)")
     parser.add_argument(
-        "--out", type=Path, default=Path("episode.gif"), help="GIF file to write (replaced if it exists, atomically)"
+        "--out",
+        type=file_with_suffix(".gif"),
+        default=Path("episode.gif"),
+        help="GIF file to write (replaced if it exists, atomically)",
     )
     parser.add_argument("--every", type=int, default=2, help="keep every N-th step's frame (default 2)")
     parser.add_argument("--fps", type=float, default=12.0, help="frames per second of the GIF (default 12)")
@@ -81,8 +84,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.every < 1 or args.fps <= 0 or not 0 < args.scale <= 1:
         parser.error("--every must be >= 1, --fps > 0 and --scale in (0, 1]")
-    if args.out.suffix.lower() != ".gif":  # before the episode runs, not after
-        parser.error(f"--out: {args.out} must be a .gif file")
     try:
         frames, info = episode_frames(args.scenario.gym_id, args.seed, args.every)
         path = write_gif(frames, args.out, args.fps, args.scale)
