@@ -8,8 +8,8 @@ the canonical protocol), ``heldout.csv`` (the held-out learning curve, :mod:`bas
 ``training.json``. Every number and every verdict is computed here from those files, with rliable's
 definitions (:mod:`auvbench.statistics`): per method the mean final success over runs with a stratified-bootstrap
 95% CI, the probability of improvement of every pair with its CI, performance profiles, exact permutation tests
-for the orderings the headline states, and steps to threshold (first held-out evaluation at 0.5 and at 0.8
-success) beside steps to convergence.
+for the orderings the headline states, steps to threshold (first held-out evaluation at 0.5 and at 0.8
+success) beside steps to convergence, and where the held-out episodes end (:mod:`baselines.episode_endings`).
 """
 
 from __future__ import annotations
@@ -24,7 +24,9 @@ from pathlib import Path
 import numpy as np
 
 from auvbench.extras import NotACheckoutError, require_checkout
+from auvbench.scenarios import get
 from auvbench.statistics import mean_with_ci, performance_profile, permutation_test, probability_of_improvement
+from baselines.episode_endings import COLLISION, ending_names, ending_shares, mean_shares
 from baselines.heldout import THRESHOLDS, read_curve, steps_to_threshold
 from baselines.reference import DISPLAY_NAMES
 from baselines.reference_plan import (
@@ -46,6 +48,12 @@ SIGNIFICANCE = 0.05
 """One-sided level at which an ordering is called significant (exact permutation test over runs)."""
 BLIND_METHOD = f"{ABLATED_METHOD}-{next(iter(TWINS))}"
 """Folder name of the blind twin."""
+ENDINGS_TEXT = (
+    "Where the held-out episodes end (share of the 1,000, mean over runs): at the target, in a collision with the "
+    "obstacle named (walls, the plug past a wall, the mover, in the order a route meets them), out of the arena, "
+    "or at the step limit (`baselines/episode_endings.py`). An episode ends at its first collision, so a collision "
+    "column counts the episodes that got no farther than that obstacle."
+)
 
 
 @dataclass(frozen=True)
@@ -63,6 +71,8 @@ class MainRun:
     steps_to_convergence: float | None
     timesteps: int
     wall_time_s: float
+    endings: dict[str, float]
+    """share of the held-out episodes by how they ended (:func:`baselines.episode_endings.ending_shares`)"""
 
 
 def label(method: str) -> str:
@@ -84,6 +94,7 @@ def methods() -> list[str]:
 def load_runs(root: Path, out: Path = DEFAULT_OUT) -> list[MainRun]:
     """Every complete main-track run under ``root / out``."""
     runs = []
+    layouts: dict[str, dict] = {scenario: {} for scenario in MAIN_SCENARIOS}  # seed -> (layout, roles), drawn once
     for planned in main_stage():
         folder = root / planned.run_dir(out)
         if not is_run_complete(folder):
@@ -102,6 +113,7 @@ def load_runs(root: Path, out: Path = DEFAULT_OUT) -> list[MainRun]:
                 steps_to_convergence=result["metrics"].get("median_steps_to_convergence"),
                 timesteps=int(training["timesteps"]),
                 wall_time_s=float(training["wall_time_s"]),
+                endings=ending_shares(result, layouts[planned.scenario]),
             )
         )
     return runs
@@ -162,6 +174,20 @@ def method_table(runs: Sequence[MainRun], scenario: str) -> list[str]:
         rows.append(
             f"| {label(method)} | {len(mine)} | {_interval(values)} | {per_run} | {thresholds} | {convergence} |"
         )
+    return rows
+
+
+def endings_table(runs: Sequence[MainRun], scenario: str) -> list[str]:
+    """Per method: the mean share over runs of the held-out episodes by how they ended, the collisions by the
+    obstacle hit, in the order a route meets them."""
+    names = ending_names(get(scenario).random)
+    rows = ["| method | runs | " + " | ".join(n.removeprefix(COLLISION) for n in names) + " |"]
+    rows.append("|---|---|" + "---|" * len(names))
+    for method in methods():
+        mine = [r.endings for r in runs if r.method == method and r.scenario == scenario]
+        if mine:
+            shares = mean_shares(mine)
+            rows.append(f"| {label(method)} | {len(mine)} | " + " | ".join(f"{shares[n]:.2f}" for n in names) + " |")
     return rows
 
 
@@ -320,6 +346,7 @@ def render(runs: Sequence[MainRun], figures: Mapping[str, list[Path]], report_di
         name = scenario.split("/")[-1]
         out += ["", f"## {name}", "", *method_table(runs, scenario), "", "Probability of improvement:", ""]
         out += improvement_matrix(runs, scenario)
+        out += ["", ENDINGS_TEXT, "", *endings_table(runs, scenario)]
         links = [f"![{p.stem}]({p.relative_to(report_dir).as_posix()})" for p in figures.get(scenario, [])]
         out += ["", *links]
     out += ["", "## Both scenarios together", "", *improvement_matrix(runs), ""]

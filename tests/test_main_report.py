@@ -20,8 +20,14 @@ def write_run(root: Path, method: str, scenario: str, seed: int, success: float,
     )
     folder = root / planned.run_dir(DEFAULT_OUT)
     folder.mkdir(parents=True)
+    successes = round(success * 1000)
+    episodes = [  # the evaluator's per-episode records: the successes first, the others left the arena
+        {"seed": 10000 + k, "success": k < successes, "collision": False, "out_of_bounds": k >= successes}
+        for k in range(1000)
+    ]
     result = {
-        "per_agent": [{"final_success": success}],
+        "scenario": {"id": scenario},
+        "per_agent": [{"final_success": success, "episodes": episodes}],
         "evaluation": {"seeds": list(range(10000, 11000))},
         "metrics": {"median_steps_to_convergence": None},
     }
@@ -84,6 +90,16 @@ def test_the_table_gives_steps_to_threshold_from_the_held_out_curve(repo):
     assert "| 20k (10 of 10) | 30k (10 of 10) | never (0 of 10) |" in table  # thresholds 0.5, 0.8; convergence
     assert "| ET-SAC-ERE (blind) | 10 | 0.02 [0.02, 0.02] |" in table
     assert "| ET-PPO | 0 | — |" in table
+
+
+def test_the_endings_table_gives_the_mean_share_of_each_ending_over_runs(repo):
+    table = main_report.endings_table(main_report.load_runs(repo), STATIC)
+    assert table[0] == (
+        "| method | runs | success | wall 1 | plug 1 | wall 2 | plug 2 | wall 3 | out of bounds | time-out |"
+    )
+    assert "| ET-SAC-ERE (blind) | 10 | 0.02 | 0.00 | 0.00 | 0.00 | 0.00 | 0.00 | 0.98 | 0.00 |" in table
+    assert "| ET-SAC | 3 | 0.85 | 0.00 | 0.00 | 0.00 | 0.00 | 0.00 | 0.15 | 0.00 |" in table
+    assert not any(row.startswith("| ET-PPO") for row in table)  # no complete run
 
 
 def test_the_report_and_its_figures_are_written(repo):
