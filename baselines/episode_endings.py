@@ -112,3 +112,17 @@ def ending_shares(
 def mean_shares(shares: Sequence[Mapping[str, float]]) -> dict[str, float]:
     """The mean share of each ending over runs."""
     return {name: float(np.mean([s[name] for s in shares])) for name in shares[0]}
+
+
+def pass_rates(shares: Mapping[str, float], config: BarrierLayoutConfig) -> dict[str, float]:
+    """``{obstacle role: share of the episodes that got past it, of those that reached it}`` along the course
+    (:func:`course_order`), from the ending shares of :func:`ending_shares` or :func:`mean_shares`. An episode
+    that reached an obstacle did not end at one before it; episodes that left the arena or ran out of steps are
+    not placed along the course, so they count as reaching every obstacle (the rates past the first are upper
+    bounds). NaN for an obstacle no episode reached."""
+    rates, reached = {}, 1.0
+    for name in course_order(config):
+        ended_here = shares[COLLISION + name]
+        rates[name] = 1.0 - ended_here / reached if reached > 0.0 else float("nan")
+        reached -= ended_here
+    return rates

@@ -26,7 +26,7 @@ import numpy as np
 from auvbench.extras import NotACheckoutError, require_checkout
 from auvbench.scenarios import get
 from auvbench.statistics import mean_with_ci, performance_profile, permutation_test, probability_of_improvement
-from baselines.episode_endings import COLLISION, ending_names, ending_shares, mean_shares
+from baselines.episode_endings import COLLISION, course_order, ending_names, ending_shares, mean_shares, pass_rates
 from baselines.heldout import THRESHOLDS, read_curve, steps_to_threshold
 from baselines.reference import DISPLAY_NAMES
 from baselines.reference_plan import (
@@ -53,6 +53,13 @@ ENDINGS_TEXT = (
     "obstacle named (walls, the plug past a wall, the mover, in the order a route meets them), out of the arena, "
     "or at the step limit (`baselines/episode_endings.py`). An episode ends at its first collision, so a collision "
     "column counts the episodes that got no farther than that obstacle."
+)
+PASS_RATE_TEXT = (
+    "Of the episodes that reached each obstacle, the share that got past it (from the table above; episodes that "
+    "left the arena or ran out of steps are not placed along the course and count as reaching every obstacle, so "
+    "the rates past the first obstacle are upper bounds). An episode succeeds only if it gets past every "
+    "obstacle, so success falls with the product of these rates: a method that gets past each wall far more "
+    "often than its blind twin can still rarely get past all of them."
 )
 
 
@@ -188,6 +195,20 @@ def endings_table(runs: Sequence[MainRun], scenario: str) -> list[str]:
         if mine:
             shares = mean_shares(mine)
             rows.append(f"| {label(method)} | {len(mine)} | " + " | ".join(f"{shares[n]:.2f}" for n in names) + " |")
+    return rows
+
+
+def pass_rate_table(runs: Sequence[MainRun], scenario: str) -> list[str]:
+    """Per method: of the held-out episodes that reached each obstacle of the course, the share that got past it
+    (:func:`baselines.episode_endings.pass_rates` of the mean ending shares over runs)."""
+    config = get(scenario).random
+    names = course_order(config)
+    rows = ["| method | " + " | ".join(names) + " |", "|---|" + "---|" * len(names)]
+    for method in methods():
+        mine = [r.endings for r in runs if r.method == method and r.scenario == scenario]
+        if mine:
+            rates = pass_rates(mean_shares(mine), config)
+            rows.append(f"| {label(method)} | " + " | ".join(f"{rates[n]:.2f}" for n in names) + " |")
     return rows
 
 
@@ -346,7 +367,8 @@ def render(runs: Sequence[MainRun], figures: Mapping[str, list[Path]], report_di
         name = scenario.split("/")[-1]
         out += ["", f"## {name}", "", *method_table(runs, scenario), "", "Probability of improvement:", ""]
         out += improvement_matrix(runs, scenario)
-        out += ["", ENDINGS_TEXT, "", *endings_table(runs, scenario)]
+        out += ["", ENDINGS_TEXT, "", *endings_table(runs, scenario), "", PASS_RATE_TEXT, ""]
+        out += pass_rate_table(runs, scenario)
         links = [f"![{p.stem}]({p.relative_to(report_dir).as_posix()})" for p in figures.get(scenario, [])]
         out += ["", *links]
     out += ["", "## Both scenarios together", "", *improvement_matrix(runs), ""]

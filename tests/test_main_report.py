@@ -100,6 +100,9 @@ def test_the_endings_table_gives_the_mean_share_of_each_ending_over_runs(repo):
     assert "| ET-SAC-ERE (blind) | 10 | 0.02 | 0.00 | 0.00 | 0.00 | 0.00 | 0.00 | 0.98 | 0.00 |" in table
     assert "| ET-SAC | 3 | 0.85 | 0.00 | 0.00 | 0.00 | 0.00 | 0.00 | 0.15 | 0.00 |" in table
     assert not any(row.startswith("| ET-PPO") for row in table)  # no complete run
+    rates = main_report.pass_rate_table(main_report.load_runs(repo), STATIC)
+    assert rates[0] == "| method | wall 1 | plug 1 | wall 2 | plug 2 | wall 3 |"
+    assert "| ET-SAC-ERE (blind) | 1.00 | 1.00 | 1.00 | 1.00 | 1.00 |" in rates  # no collision: every one passed
 
 
 def test_the_report_and_its_figures_are_written(repo):

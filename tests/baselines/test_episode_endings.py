@@ -110,3 +110,17 @@ def test_a_scenario_without_walls_is_refused():
     result = {"scenario": {"id": "auvbench/RandomStatic-v0"}, "per_agent": [{"episodes": []}]}
     with pytest.raises(ValueError, match="RandomStatic-v0 is not a barrier scenario"):
         episode_endings.ending_shares(result)
+
+
+def test_the_pass_rates_divide_each_ending_by_the_episodes_that_reached_its_obstacle():
+    config = get("RandomStatic-v3").random
+    names = ending_names(config)
+    shares = dict.fromkeys(names, 0.0)
+    shares.update({"success": 0.1, "collision: wall 1": 0.5, "collision: plug 1": 0.1, "collision: wall 3": 0.2})
+    shares["out of bounds"] = 0.1
+    rates = episode_endings.pass_rates(shares, config)
+    assert rates == pytest.approx({"wall 1": 0.5, "plug 1": 0.8, "wall 2": 1.0, "plug 2": 1.0, "wall 3": 0.5})
+    shares.update({"collision: wall 1": 1.0, "collision: plug 1": 0.0, "collision: wall 3": 0.0, "success": 0.0})
+    shares["out of bounds"] = 0.0
+    rates = episode_endings.pass_rates(shares, config)
+    assert rates["wall 1"] == 0.0 and np.isnan(rates["plug 1"])  # nothing got past the first wall
