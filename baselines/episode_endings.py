@@ -4,11 +4,12 @@ wall, a plug, the mover).
 
 Read from the evaluator's per-episode records in a run's ``result.json`` (each episode's layout seed, outcome
 flags and its running minimum centre distance to every obstacle, in the layout's obstacle order) and from the
-layout of each seed, drawn again. An episode ends at its first collision (SPEC §4: centre distance below the
+layout of each seed, drawn again. An episode ends at its first collision (SPEC §4: centre distance at most the
 obstacle's radius plus the collision margin), so the obstacle collided with is the one whose minimum distance
-fell below its collision radius. The layout kernel writes the walls first, wall by wall, then one plug past
-every wall but the last, then the movers (:func:`auvbench.scenarios.barrier_layouts.layout_kernel`); a wall's
-obstacles stand within the kernel's jitter of one x, the walls a spacing apart.
+came within its collision radius (the deepest, should two). The layout kernel writes the walls first, wall by
+wall, then one plug past every wall but the last, then the movers
+(:func:`auvbench.scenarios.barrier_layouts.layout_kernel`); a wall's obstacles stand within the kernel's jitter of
+one x, the walls a spacing apart.
 """
 
 from __future__ import annotations
@@ -18,12 +19,15 @@ from typing import Any
 
 import numpy as np
 
+from auvbench.evaluate.result import FLOAT_DECIMALS
 from auvbench.scenarios import ScenarioSpec, get
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig
 
 SUCCESS, OUT_OF_BOUNDS, TIME_OUT, MOVER = "success", "out of bounds", "time-out", "mover"
 COLLISION = "collision: "
 """The prefix of the endings that are a collision, before the obstacle's role."""
+RECORD_ROUNDING = 10.0**-FLOAT_DECIMALS
+"""The evaluator's records round distances to this (m): a collision's distance may read this much beyond the circle."""
 
 
 def wall(index: int) -> str:
@@ -76,14 +80,14 @@ def episode_ending(episode: Mapping[str, Any], layout: ScenarioSpec, roles: Sequ
     if episode["success"]:
         return SUCCESS
     if episode["collision"]:
-        hit = [
-            j
-            for j, (distance, obstacle) in enumerate(zip(episode["min_distance"], layout.obstacles))
-            if distance < layout.collision_radius(obstacle)
+        depth = [  # how far inside its collision circle each obstacle came (m); > 0 for the one hit
+            layout.collision_radius(obstacle) - distance
+            for distance, obstacle in zip(episode["min_distance"], layout.obstacles)
         ]
-        if not hit:
+        hit = int(np.argmax(depth))
+        if depth[hit] < -RECORD_ROUNDING:
             raise ValueError(f"layout seed {episode['seed']}: a collision with no obstacle within its collision radius")
-        return COLLISION + roles[hit[0]]
+        return COLLISION + roles[hit]
     return OUT_OF_BOUNDS if episode["out_of_bounds"] else TIME_OUT
 
 

@@ -64,9 +64,16 @@ def test_a_collision_is_named_by_the_obstacle_within_its_collision_radius():
     roles = obstacle_roles(layout, get("RandomStatic-v3").random)
     plug = roles.index("plug 2")
     episode = _episode(10000, collision=True)
-    episode["min_distance"][plug] = layout.collision_radius(layout.obstacles[plug]) - 1e-9
+    radius = layout.collision_radius(layout.obstacles[plug])
+    episode["min_distance"][plug] = radius - 0.3
     assert episode_ending(episode, layout, roles) == "collision: plug 2"
-    episode["min_distance"][plug] = layout.collision_radius(layout.obstacles[plug])  # on the circle: no collision
+    episode["min_distance"][plug] = radius + 4e-7  # on the circle, as a record rounded to 6 decimals can read
+    assert episode_ending(episode, layout, roles) == "collision: plug 2"
+    wall = roles.index("wall 2")
+    episode["min_distance"][wall] = layout.collision_radius(layout.obstacles[wall]) - 0.1  # both: the deeper one
+    episode["min_distance"][plug] = radius - 0.2
+    assert episode_ending(episode, layout, roles) == "collision: plug 2"
+    episode["min_distance"][wall] = episode["min_distance"][plug] = 1e3
     with pytest.raises(ValueError, match="layout seed 10000: a collision with no obstacle within its collision radius"):
         episode_ending(episode, layout, roles)
 
