@@ -54,6 +54,10 @@ ENDINGS_TEXT = (
     "or at the step limit (`baselines/episode_endings.py`). An episode ends at its first collision, so a collision "
     "column counts the episodes that got no farther than that obstacle."
 )
+CURVE_TEXT = (
+    "Held-out success along training (the current deterministic policy on the first 100 test seeds, mean over "
+    "runs; the figure below has every evaluation, with its 95% band):"
+)
 PASS_RATE_TEXT = (
     "Of the episodes that reached each obstacle, the share that got past it (from the table above; episodes that "
     "left the arena or ran out of steps are not placed along the course and count as reaching every obstacle, so "
@@ -276,6 +280,27 @@ def headline(runs: Sequence[MainRun]) -> list[str]:
     return lines
 
 
+CURVE_COLUMNS = (30_000, 60_000, 90_000, 120_000, 150_000)
+"""The env steps at which the report's table gives the held-out curve (its figure has every evaluation)."""
+
+
+def curve_table(runs: Sequence[MainRun], scenario: str) -> list[str]:
+    """Per method: mean held-out success (first 100 test seeds) over runs at the :data:`CURVE_COLUMNS` steps,
+    read from each run's evaluation at that step (``heldout.csv``)."""
+    rows = ["| method | runs | " + " | ".join(f"{t // 1000}k" for t in CURVE_COLUMNS) + " |"]
+    rows.append("|---|---|" + "---|" * len(CURVE_COLUMNS))
+    for method in methods():
+        curves = [r.curve for r in runs if r.method == method and r.scenario == scenario and r.curve]
+        if not curves:
+            continue
+        cells = []
+        for steps in CURVE_COLUMNS:
+            values = [row["success"] for c in curves for row in c if int(row["timesteps"]) == steps]
+            cells.append(f"{np.mean(values):.2f}" if len(values) == len(curves) else "—")
+        rows.append(f"| {label(method)} | {len(curves)} | " + " | ".join(cells) + " |")
+    return rows
+
+
 def plot_curves(runs: Sequence[MainRun], scenario: str, path: Path) -> Path | None:
     """Held-out success against env steps: per method the mean over runs and a 95% stratified-bootstrap band."""
     from auvbench.evaluate.plots import _figure, _save
@@ -367,6 +392,7 @@ def render(runs: Sequence[MainRun], figures: Mapping[str, list[Path]], report_di
         name = scenario.split("/")[-1]
         out += ["", f"## {name}", "", *method_table(runs, scenario), "", "Probability of improvement:", ""]
         out += improvement_matrix(runs, scenario)
+        out += ["", CURVE_TEXT, "", *curve_table(runs, scenario)]
         out += ["", ENDINGS_TEXT, "", *endings_table(runs, scenario), "", PASS_RATE_TEXT, ""]
         out += pass_rate_table(runs, scenario)
         links = [f"![{p.stem}]({p.relative_to(report_dir).as_posix()})" for p in figures.get(scenario, [])]

@@ -92,6 +92,14 @@ def test_the_table_gives_steps_to_threshold_from_the_held_out_curve(repo):
     assert "| ET-PPO | 0 | — |" in table
 
 
+def test_the_curve_table_gives_the_mean_held_out_success_at_fixed_steps(repo):
+    table = main_report.curve_table(main_report.load_runs(repo), STATIC)
+    assert table[0] == "| method | runs | 30k | 60k | 90k | 120k | 150k |"
+    # the test runs' curves stop at 30k: later columns have no evaluation
+    assert "| ET-SAC-ERE | 10 | 0.85 | — | — | — | — |" in table
+    assert "| ET-SAC-ERE (blind) | 10 | 0.02 | — | — | — | — |" in table
+
+
 def test_the_endings_table_gives_the_mean_share_of_each_ending_over_runs(repo):
     table = main_report.endings_table(main_report.load_runs(repo), STATIC)
     assert table[0] == (
