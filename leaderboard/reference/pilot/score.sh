@@ -8,7 +8,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../../.."
 pilot=leaderboard/reference/pilot
 for run in "$pilot"/paper-reward/RandomStatic-v1/*/seed* "$pilot"/runs/RandomStatic-v1/*/seed* \
-    "$pilot"/v2/RandomStatic-v2/*/seed* "$pilot"/ppo-probe/RandomStatic-v2/*/seed* "$pilot"/v3/RandomStatic-v3/*/seed*; do
+    "$pilot"/v2/RandomStatic-v2/*/seed* "$pilot"/ppo-probe/RandomStatic-v2/*/seed* "$pilot"/v3/RandomStatic-v3/*/seed* \
+    "$pilot"/v3-300k/RandomStatic-v3/*/seed*; do
     [ -f "$run/agent.zip" ] && [ -f "$run/training.json" ] || continue
     [ -f "$run/result.json" ] && [ "$run/result.json" -nt "$run/agent.zip" ] && continue  # scored already
     scenario=$(basename "$(dirname "$(dirname "$run")")")
