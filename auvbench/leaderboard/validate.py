@@ -30,6 +30,9 @@ MAX_FILE_BYTES = 10_000_000
 """Largest file a submission may reference (agents, logs, figures, result): the repository stays small."""
 MAX_JSON_BYTES = MAX_FILE_BYTES
 """Largest submission file, embedded result included (the same 10 MB as any referenced file)."""
+MAX_RESULT_BYTES = 32_000_000
+"""Largest ``result_file``: the evaluator writes about 1.3 MB per run of 1,000 held-out episodes (two-space indented
+JSON, one record per episode), so a result of 20 runs (about 26 MB) fits; 10 MB would stop at 7 runs."""
 MAX_JSON_DEPTH = 64
 """Deepest nesting of arrays and objects in a submission or result (the evaluator's result nests 6 deep)."""
 SHAPE_ONLY_KWARGS = ("info_format",)
@@ -91,14 +94,14 @@ def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
     return dict(pairs)
 
 
-def load_json(path: Path) -> Any:
-    """Parse an untrusted JSON file strictly: size-bounded, no NaN/Infinity, no duplicate keys.
+def load_json(path: Path, max_bytes: int = MAX_JSON_BYTES) -> Any:
+    """Parse an untrusted JSON file strictly: at most ``max_bytes``, no NaN/Infinity, no duplicate keys.
 
     Raises ValueError with a one-line reason.
     """
     size = path.stat().st_size
-    if size > MAX_JSON_BYTES:
-        raise ValueError(f"file is {size} bytes, more than the {MAX_JSON_BYTES} allowed")
+    if size > max_bytes:
+        raise ValueError(f"file is {size} bytes, more than the {max_bytes} allowed")
     try:
         document = json.loads(
             path.read_bytes().decode("utf-8"),
@@ -184,7 +187,9 @@ def gym_id(name: str, version: int) -> str:
     return f"auvbench/{name}-v{version}"
 
 
-def _check_file(root: Path, entry: Mapping[str, Any], where: str, problems: list[str]) -> Path | None:
+def _check_file(
+    root: Path, entry: Mapping[str, Any], where: str, problems: list[str], max_bytes: int = MAX_FILE_BYTES
+) -> Path | None:
     try:
         path = resolve_inside(root, entry["path"])
     except ValueError as error:
@@ -194,8 +199,8 @@ def _check_file(root: Path, entry: Mapping[str, Any], where: str, problems: list
         problems.append(f"{where}.path: no file {entry['path']!r} in the repository")
         return None
     size = path.stat().st_size
-    if size > MAX_FILE_BYTES:
-        problems.append(f"{where}.path: {entry['path']!r} is {size} bytes, more than the {MAX_FILE_BYTES} allowed")
+    if size > max_bytes:
+        problems.append(f"{where}.path: {entry['path']!r} is {size} bytes, more than the {max_bytes} allowed")
         return None
     actual = sha256_file(path)
     if actual != entry["sha256"]:
@@ -374,12 +379,12 @@ def _load_result(root: Path, data: Mapping[str, Any], problems: list[str]) -> tu
     if "result" in data:
         result, prefix = data["result"], "$.result"
     else:
-        path = _check_file(root, data["result_file"], "$.result_file", problems)
+        path = _check_file(root, data["result_file"], "$.result_file", problems, MAX_RESULT_BYTES)
         if path is None:
             return None, ""
         prefix = f"{data['result_file']['path']}: $"
         try:
-            result = load_json(path)
+            result = load_json(path, MAX_RESULT_BYTES)
         except ValueError as error:
             problems.append(f"{prefix}: {error}")
             return None, prefix

@@ -13,6 +13,7 @@ from leaderboard_helpers import REGISTRY, save, write_file
 
 from auvbench.leaderboard.__main__ import main
 from auvbench.leaderboard.validate import (
+    MAX_RESULT_BYTES,
     InvalidSubmissionError,
     Registered,
     registered_scenarios,
@@ -56,6 +57,27 @@ def test_referenced_result_file_is_checked_and_loaded(repo, make_submission):
     (repo / "leaderboard/submissions/et-sac/result.json").write_text("{}")
     lines = problems_of(path, repo)
     assert lines[0].startswith("$.result_file.sha256: 'leaderboard/submissions/et-sac/result.json' has sha256")
+
+
+def test_a_result_file_is_bounded_by_the_result_limit_not_the_10_mb_one(repo, make_submission):
+    """Ten runs of 1,000 held-out episodes make a result of about 13 MB: it is accepted; above 32 MB it is not."""
+    rel = "leaderboard/submissions/et-sac/result.json"
+
+    def reference(data):
+        text = json.dumps(data.pop("result")).encode()
+        data["result_file"] = write_file(repo, rel, text + b" " * (13_000_000 - len(text)))
+
+    path, _ = make_submission(edit=reference)
+    assert validate_submission(path, repo, REGISTRY).result["metrics"]["success_count"] == 2
+
+    def too_large(data):
+        text = json.dumps(data.pop("result")).encode()
+        data["result_file"] = write_file(repo, rel, text + b" " * (MAX_RESULT_BYTES + 1 - len(text)))
+
+    path, _ = make_submission(edit=too_large)
+    assert problems_of(path, repo) == [
+        f"$.result_file.path: {rel!r} is {MAX_RESULT_BYTES + 1} bytes, more than the {MAX_RESULT_BYTES} allowed"
+    ]
 
 
 def test_result_file_content_is_schema_checked(repo, make_submission):
