@@ -18,6 +18,15 @@ for run in "$pilot"/paper-reward/RandomStatic-v1/*/seed* "$pilot"/runs/RandomSta
     python -m auvbench.evaluate "$run/agent.zip" --scenario "auvbench/$scenario" --seeds 10000:10100 \
         "${extra[@]}" --out "$run/result.json" --no-progress > /dev/null
 done
+# The 300,000-step pilot is also scored on all 1,000 held-out seeds (the canonical protocol's), result-1000.json.
+for run in "$pilot"/v3-300k/RandomStatic-v3/*/seed*; do
+    [ -f "$run/agent.zip" ] && [ -f "$run/training.json" ] || continue
+    [ -f "$run/result-1000.json" ] && [ "$run/result-1000.json" -nt "$run/agent.zip" ] && continue
+    extra=()
+    case "$run" in *-blind/*) extra=(--env-kwarg 'observation="blind"');; esac
+    python -m auvbench.evaluate "$run/agent.zip" --scenario auvbench/RandomStatic-v3 "${extra[@]}" \
+        --out "$run/result-1000.json" --no-progress > /dev/null
+done
 python - <<'PY' | tee "$pilot/summary.md"
 import csv
 import json
@@ -36,6 +45,18 @@ for result in results:
         f"| {run.parts[-4]} | {run.parts[-3]} | {run.parts[-2]} | {run.name[4:]} | {steps:,} "
         f"| {agent['final_success']:.2f} | {agent['collision_rate']:.2f} | {agent['out_of_bounds_rate']:.2f} "
         f"| {sum(e['trigger_rate'] > 0 for e in agent['episodes']) / len(agent['episodes']):.2f} |"
+    )
+full = sorted(pilot.glob("*/RandomStatic-v*/*/seed*/result-1000.json"))
+if full:
+    print("\nThe same agents on all 1,000 held-out seeds (`result-1000.json`):\n")
+    print("| pilot | scenario | method | seed | held-out success (1,000 seeds) | collisions | out of arena |")
+    print("|---|---|---|---|---|---|---|")
+for result in full:
+    run = result.parent
+    agent = json.loads(result.read_text())["per_agent"][0]
+    print(
+        f"| {run.parts[-4]} | {run.parts[-3]} | {run.parts[-2]} | {run.name[4:]} | {agent['final_success']:.3f} "
+        f"| {agent['collision_rate']:.3f} | {agent['out_of_bounds_rate']:.3f} |"
     )
 for folder in sorted({path.parents[3] for path in pilot.glob("*/RandomStatic-v*/*/seed*/heldout.csv")}):
     curves = sorted(folder.glob("RandomStatic-v*/*/seed*/heldout.csv"))
