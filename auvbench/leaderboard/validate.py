@@ -27,7 +27,8 @@ from auvbench.leaderboard.schema import load_schema, result_problems, schema_pro
 from auvbench.scenarios.protocol import canonical_protocol
 
 MAX_FILE_BYTES = 10_000_000
-"""Largest file a submission may reference (agents, logs, figures, result): the repository stays small."""
+"""Largest file a submission may reference (agents, logs, figures; a result file has its own bound): the repository
+stays small."""
 MAX_JSON_BYTES = MAX_FILE_BYTES
 """Largest submission file, embedded result included (the same 10 MB as any referenced file)."""
 MAX_RESULT_BYTES = 32_000_000
