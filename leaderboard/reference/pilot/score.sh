@@ -7,25 +7,25 @@
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 pilot=leaderboard/reference/pilot
+score() {  # run, result file name, evaluator options...: score a finished run unless its result is newer
+    local run=$1 out=$2
+    shift 2
+    [ -f "$run/agent.zip" ] && [ -f "$run/training.json" ] || return 0
+    [ -f "$run/$out" ] && [ "$run/$out" -nt "$run/agent.zip" ] && return 0  # scored already
+    local scenario extra=()
+    scenario=$(basename "$(dirname "$(dirname "$run")")")
+    case "$run" in *-blind/*) extra=(--env-kwarg 'observation="blind"');; esac
+    python -m auvbench.evaluate "$run/agent.zip" --scenario "auvbench/$scenario" "$@" "${extra[@]}" \
+        --out "$run/$out" --no-progress > /dev/null
+}
 for run in "$pilot"/paper-reward/RandomStatic-v1/*/seed* "$pilot"/runs/RandomStatic-v1/*/seed* \
     "$pilot"/v2/RandomStatic-v2/*/seed* "$pilot"/ppo-probe/RandomStatic-v2/*/seed* "$pilot"/v3/RandomStatic-v3/*/seed* \
     "$pilot"/v3-300k/RandomStatic-v3/*/seed*; do
-    [ -f "$run/agent.zip" ] && [ -f "$run/training.json" ] || continue
-    [ -f "$run/result.json" ] && [ "$run/result.json" -nt "$run/agent.zip" ] && continue  # scored already
-    scenario=$(basename "$(dirname "$(dirname "$run")")")
-    extra=()
-    case "$run" in *-blind/*) extra=(--env-kwarg 'observation="blind"');; esac
-    python -m auvbench.evaluate "$run/agent.zip" --scenario "auvbench/$scenario" --seeds 10000:10100 \
-        "${extra[@]}" --out "$run/result.json" --no-progress > /dev/null
+    score "$run" result.json --seeds 10000:10100
 done
 # The 300,000-step pilot is also scored on all 1,000 held-out seeds (the canonical protocol's), result-1000.json.
 for run in "$pilot"/v3-300k/RandomStatic-v3/*/seed*; do
-    [ -f "$run/agent.zip" ] && [ -f "$run/training.json" ] || continue
-    [ -f "$run/result-1000.json" ] && [ "$run/result-1000.json" -nt "$run/agent.zip" ] && continue
-    extra=()
-    case "$run" in *-blind/*) extra=(--env-kwarg 'observation="blind"');; esac
-    python -m auvbench.evaluate "$run/agent.zip" --scenario auvbench/RandomStatic-v3 "${extra[@]}" \
-        --out "$run/result-1000.json" --no-progress > /dev/null
+    score "$run" result-1000.json
 done
 python - <<'PY' | tee "$pilot/summary.md"
 import csv
