@@ -14,7 +14,7 @@ from auvbench.accel import accelerate
 from auvbench.array_info import array_info, check_info_format
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.env_limits import check_env_kwargs
-from auvbench.fast_step import LayoutStep, fused_step, layout_step, reset_state
+from auvbench.fast_step import LayoutStep, fused_step, layout_step, reset_observation, reset_state
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import (
@@ -196,7 +196,12 @@ class AUVEnv(gym.Env):
         info = self._info(dict.fromkeys(TERM_NAMES, 0.0))  # the keys of every step's terms, none earned yet
         if self.render_mode == "human":
             self.render()
-        observation = self.observation_type.observe(self.world, self.np_random)
+        if self._fast is not None:
+            observation = reset_observation(self._fast, self.np_random)
+            if self._blind:
+                blind_out(observation)
+        else:
+            observation = self.observation_type.observe(self.world, self.np_random)
         if self._array_info:
             info = array_info(info, self.world, self.max_obstacles)
         return observation, info

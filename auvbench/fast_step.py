@@ -34,6 +34,7 @@ class LayoutStep(NamedTuple):
     """One layout's step: the dynamics' constants and :func:`auvbench.vector_kernels.post_step`'s arguments
     for a batch of one, with the arrays the step writes (views of those arguments)."""
 
+    reward: RewardConfig  # the source of the reward coefficients in arguments
     kernel: Callable[..., tuple]  # the model's step kernel for dt and substeps (auvbench.accel.bound_kernel)
     plain_rudder: bool  # no action delay and no rudder failure: the command is applied as given
     motions: list[tuple[float, float, float, float, float, float] | None]  # per obstacle: end a, unit, length, speed
@@ -66,20 +67,19 @@ def layout_step(
 ) -> LayoutStep:
     """The step of ``layout`` for a model, a reward and ``slots`` observation slots, its state taken from
     ``world`` (just reset). ``previous``: this env's step of an earlier layout, whose entry point (its argument
-    types are always these) and one-row arrays are taken over."""
+    types are always these), one-row arrays and, for the same reward, coefficients are taken over."""
     obstacles = layout.obstacles
     k = len(obstacles)
-    radii = [o.radius for o in obstacles]
-    collision_margin, unsafe_margin = layout.collision_margin, layout.unsafe_margin  # SPEC §4's circles:
-    circles = np.array(  # radius, collision radius (phi_o + margin), unsafe radius; each row C-contiguous
-        [radii, [r + collision_margin for r in radii], [r + unsafe_margin for r in radii]], dtype=np.float64
-    ).reshape(3, 1, k)
+    # SPEC §4's circles: radius phi_o, collision radius phi_o + margin, unsafe radius (layout.collision_radius and
+    # unsafe_radius: the same float additions, done by numpy on the row).
+    radius = np.array([o.radius for o in obstacles], dtype=np.float64).reshape(1, k)
     arena = layout.arena
     perturbations = layout.perturbations
     sensor_range = layout.sensor_range
     # The state arrays are filled from the world by reset_state below; the arrays of one row are taken over
     # from the previous layout's step and written in place (cheaper than new ones).
     shared = previous.arguments if previous is not None else _row_arrays(slots)
+    same_reward = previous is not None and previous.reward is reward
     shared.target[0] = layout.target
     shared.target_radius[0] = layout.target_radius
     shared.arena[0] = (arena.x_min, arena.x_max, arena.y_min, arena.y_max)
@@ -94,14 +94,16 @@ def layout_step(
     min_distances = np.zeros((1, k))
     distances = np.zeros((1, k))
     detected = np.zeros((1, k), dtype=bool)
+    mask = np.empty((1, k), dtype=bool)
+    mask.fill(True)  # np.ones costs about 1.5 µs more
     arguments = shared._replace(
         positions=positions,
-        mask=np.ones((1, k), dtype=bool),
-        radius=circles[0],
-        collision_radius=circles[1],
-        unsafe_radius=circles[2],
+        mask=mask,
+        radius=radius,
+        collision_radius=radius + layout.collision_margin,
+        unsafe_radius=radius + layout.unsafe_margin,
         noise=noise,
-        coefficients=np.asarray(coefficient_vector(reward)),
+        coefficients=previous.arguments.coefficients if same_reward else np.asarray(coefficient_vector(reward)),
         charge_once=reward.unsafe_penalty_mode == "once",
         in_unsafe=in_unsafe,
         min_distances=min_distances,
@@ -111,8 +113,9 @@ def layout_step(
     )
     vehicle, target_distance, flags = arguments.vehicle, arguments.target_distance, arguments.flags
     terms, observations = arguments.terms, arguments.observations
-    motions = [_motion_constants(o.motion) for o in obstacles]
+    motions = [None if o.motion is None else _motion_constants(o.motion) for o in obstacles]
     step = LayoutStep(
+        reward=reward,
         kernel=bound_kernel(model, layout.dt, layout.substeps),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
         motions=motions,
@@ -192,11 +195,9 @@ def reset_state(step: LayoutStep, world: World) -> None:
     step.min_distances[:] = world.min_distances
 
 
-def _motion_constants(motion: Motion | None) -> tuple[float, float, float, float, float, float] | None:
+def _motion_constants(motion: Motion) -> tuple[float, float, float, float, float, float]:
     """``(ax, ay, ux, uy, length, speed)`` of a scripted motion, as ``world.scripted_obstacle_velocity`` derives
     them every call."""
-    if motion is None:
-        return None
     ax, ay = motion.end_a
     length = motion.length
     return (ax, ay, (motion.end_b[0] - ax) / length, (motion.end_b[1] - ay) / length, length, motion.speed)
@@ -229,6 +230,28 @@ def _move_obstacles(world: World, motions: list, moving: list[int], dt: float) -
     world.obstacle_velocities = velocities
 
 
+def _draw_noise(step: LayoutStep, rng: np.random.Generator) -> None:
+    """The step's sensor noise: the same normals, in the same order, as ``observations.measured_obstacles``' one
+    standard_normal() per noisy quantity (range, then bearing, obstacle by obstacle), drawn in one call."""
+    range_std, bearing_std = step.range_noise_std, step.bearing_noise_std
+    normals = rng.standard_normal((len(step.noise), bool(range_std) + bool(bearing_std)))
+    if range_std:
+        step.noise[:, 0] = range_std * normals[:, 0]
+    if bearing_std:
+        step.noise[:, 1] = bearing_std * normals[:, -1]
+
+
+def reset_observation(step: LayoutStep, rng: np.random.Generator) -> np.ndarray:
+    """The first observation of an episode (``EventTriggeredObservation.observe`` of the world just reset, the
+    same floats and noise draws), from the step kernel run on the state :func:`reset_state` wrote, without a
+    step. It leaves that state as it was: its unsafe flags, running minima and target distance are already the
+    reset's (``World``'s events at reset), which the kernel computes again from the same positions."""
+    if step.range_noise_std or step.bearing_noise_std:
+        _draw_noise(step, rng)
+    step.post_step(*step.arguments)
+    return step.observation.copy()
+
+
 def fused_step(
     world: World, command_rad: float, step: LayoutStep, layout_seed: int, rng: np.random.Generator
 ) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
@@ -247,15 +270,8 @@ def fused_step(
         for j in c.moving:
             c.positions[0, j] = positions[j]
     world.steps += 1
-    range_std, bearing_std = c.range_noise_std, c.bearing_noise_std
-    if range_std or bearing_std:
-        # The same normals, in the same order, as one standard_normal() per noisy quantity (range, then bearing,
-        # obstacle by obstacle), drawn in one call.
-        normals = rng.standard_normal((len(c.noise), bool(range_std) + bool(bearing_std)))
-        if range_std:
-            c.noise[:, 0] = range_std * normals[:, 0]
-        if bearing_std:
-            c.noise[:, 1] = bearing_std * normals[:, -1]
+    if c.range_noise_std or c.bearing_noise_std:
+        _draw_noise(c, rng)
     # Events (World._events), reward terms (reward.reward_terms) and the observation, in the shared kernel.
     c.post_step(*c.arguments)
     distances = c.distances.tolist()

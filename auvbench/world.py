@@ -82,7 +82,9 @@ class World:
         x, y, psi = layout.start
         self.vehicle: VehicleState = model.initial_state(x, y, psi, current_xy=self.current_velocity)
         self.obstacle_positions: list[tuple[float, float]] = [o.position for o in layout.obstacles]
-        self.obstacle_velocities: list[tuple[float, float]] = [initial_obstacle_velocity(o) for o in layout.obstacles]
+        self.obstacle_velocities: list[tuple[float, float]] = [
+            (0.0, 0.0) if o.motion is None else initial_obstacle_velocity(o) for o in layout.obstacles
+        ]  # the static obstacles' zero without a call: a random layout has up to 26, built at every reset
         self.steps = 0
         self._pending_commands: deque[float] = deque([0.0] * layout.perturbations.action_delay)
         self._stuck_command: float | None = None

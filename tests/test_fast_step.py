@@ -52,8 +52,16 @@ def _assert_same_episodes(
     if actions is None:
         actions = np.random.default_rng(3).uniform(-1.2, 1.2, (n_steps, 1)).astype(np.float32)
     reached: Counter = Counter()
-    for env in (fast, reference):
-        env.reset(seed=11)
+
+    def reset_both(seed: int | None) -> None:
+        """Reset both envs; their first observations and infos are the same too (the fused env's observation
+        comes from the step kernel)."""
+        out_fast, out_reference = fast.reset(seed=seed), reference.reset(seed=seed)
+        assert out_fast[0].tobytes() == out_reference[0].tobytes(), f"{env_id} {kwargs} reset"
+        assert_same_info(out_fast[1], out_reference[1], f"{env_id} {kwargs} reset")
+        reached["reset"] += 1
+
+    reset_both(11)
     used_fast = False
     for t, action in enumerate(actions):
         used_fast |= fast.unwrapped._fast is not None
@@ -79,8 +87,7 @@ def _assert_same_episodes(
         reached["range noise brings an obstacle into reach"] += bool(len(seen) > in_reach)
         reached["slot distance tie"] += bool(len(seen) > 1 and (seen[1:, 0] == seen[:-1, 0]).any())
         if out_fast[2] or out_fast[3]:
-            for env in (fast, reference):
-                env.reset()
+            reset_both(None)
     assert used_fast
     return reached
 
@@ -101,6 +108,7 @@ def test_fused_step_equals_reference_on_every_id(env_id):
         {"action_delay": 2, "rudder_failure": {"step": 20, "kind": "stuck"}},
         {"rudder_failure": {"step": 10, "kind": "weakened", "factor": 0.3}, "sensor_range": 12.0},
         {"sensor_noise": (0.4, 0.06), "obstacle_slots": 2},
+        {"observation": "blind", "sensor_noise": (0.4, 0.06)},
     ],
 )
 def test_fused_step_equals_reference_with_kwargs(kwargs):

@@ -46,6 +46,7 @@ from auvbench.scenarios.spec import (
     ScenarioSpec,
     Spec,
     unchecked,
+    unchecked_obstacle,
 )
 
 COLLISION_MARGIN = 0.5  # m, ScenarioSpec's default: collision circle = radius + 0.5 m
@@ -405,6 +406,13 @@ def draw_arrays(
     seed_array = np.asarray(seeds, dtype=np.int64).reshape(-1)
     if (seed_array < 0).any():
         raise ValueError(f"layout seeds must be >= 0, got {seed_array[seed_array < 0][0]}")
+    return _kernel_arrays(config, seed_array, parallel)
+
+
+def _kernel_arrays(
+    config: BarrierLayoutConfig, seed_array: np.ndarray, parallel: bool
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`draw_arrays` for seeds already checked (int64, >= 0)."""
     obstacles = np.zeros((len(seed_array), config.n_obstacles[1], len(OBSTACLE_COLUMNS)))
     scalars = np.zeros((len(seed_array), len(SCALAR_COLUMNS)))
     from auvbench.accel import compiled_layout_batch  # numba, where it is there, compiles the same function
@@ -420,12 +428,13 @@ def spec_from_arrays(
     with :func:`~auvbench.scenarios.spec.unchecked`: the same spec, compared in the tests, where every layout of
     a sample of seeds across the training and test sets passes the checks)."""
     make = _checked if check else unchecked
+    make_obstacle = Obstacle if check else unchecked_obstacle
     items = []
     for row in obstacles[: int(scalars[8])].tolist():  # Python floats, as float() of each entry gives
         x, y, radius, moving, ax, ay, bx, by, speed, toward_b = row
         toward = "b" if toward_b else "a"
         motion = make(Motion, end_a=(ax, ay), end_b=(bx, by), speed=speed, toward=toward) if moving else None
-        items.append(make(Obstacle, position=(x, y), radius=radius, motion=motion))
+        items.append(make_obstacle((x, y), radius, motion))
     failure = None
     if scalars[7] >= 0:
         failure = RudderFailure(step=int(scalars[7]), kind="weakened", factor=config.rudder_failure_factor)
@@ -462,5 +471,5 @@ def generate(config: BarrierLayoutConfig, name: str, seed: int, check: bool = Tr
     :func:`spec_from_arrays` (the registry passes False for the families the tests check)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"layout seed must be an int >= 0, got {seed!r}")
-    obstacles, scalars = draw_arrays(config, [int(seed)])
+    obstacles, scalars = _kernel_arrays(config, np.array([seed], dtype=np.int64), parallel=False)
     return spec_from_arrays(config, name, obstacles[0], scalars[0], check=check)

@@ -338,6 +338,17 @@ def unchecked(cls: type[Spec], **values: Any) -> Spec:
     return instance
 
 
+def unchecked_obstacle(position: Point, radius: float, motion: Motion | None) -> Obstacle:
+    """``unchecked(Obstacle, position=..., radius=..., motion=...)`` without the keyword handling: a layout holds
+    8-26 obstacles and is built at every reset, and this is about 0.6 µs less an obstacle."""
+    obstacle = object.__new__(Obstacle)
+    state = obstacle.__dict__
+    state["position"] = position
+    state["radius"] = radius
+    state["motion"] = motion
+    return obstacle
+
+
 _DEFAULTS: dict[type, tuple[tuple[str, Any], ...]] = {}
 
 
