@@ -20,22 +20,27 @@ PEER = "Pendulum-v1"
 IDS = ("auvbench/MultiObstacle-v0", "auvbench/RandomStatic-v3", "auvbench/RandomDynamic-v3")
 
 
-def _timed(env_id: str, steps: int) -> Callable[[], float]:
-    """µs per step of ``steps`` uniformly random actions, resetting after each episode (as row 1)."""
+def _timed(env_id: str, steps: int, reset_times: list[float]) -> Callable[[], float]:
+    """µs per step of ``steps`` uniformly random actions, resetting after each episode (as row 1); the µs of
+    each reset are appended to ``reset_times``."""
     env = gym.make(env_id)
     env.reset(seed=0)
     env.action_space.seed(0)
     actions = [env.action_space.sample() for _ in range(steps)]
+    clock = time.perf_counter
 
     def run() -> float:
-        start = time.perf_counter()
+        start = clock()
         for action in actions:
             _, _, terminated, truncated, _ = env.step(action)
             if terminated or truncated:
+                reset_start = clock()
                 env.reset()
-        return (time.perf_counter() - start) / steps * 1e6
+                reset_times.append((clock() - reset_start) * 1e6)
+        return (clock() - start) / steps * 1e6
 
     run()  # warm-up: compilation and caches
+    reset_times.clear()
     return run
 
 
@@ -44,7 +49,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--steps", type=int, default=3000)
     args = parser.parse_args(argv)
-    runs = {env_id: _timed(env_id, args.steps) for env_id in (PEER, *IDS)}
+    reset_times: dict[str, list[float]] = {env_id: [] for env_id in (PEER, *IDS)}
+    runs = {env_id: _timed(env_id, args.steps, reset_times[env_id]) for env_id in (PEER, *IDS)}
     ratios: dict[str, list[float]] = {env_id: [] for env_id in IDS}
     for _ in range(args.rounds):
         times = {env_id: run() for env_id, run in runs.items()}
@@ -52,7 +58,10 @@ def main(argv: list[str] | None = None) -> None:
             ratios[env_id].append(times[env_id] / times[PEER])
     print(f"auvbench from {auvbench.__file__}")
     for env_id in IDS:
-        print(f"{env_id}: {np.median(ratios[env_id]):.2f}x {PEER}'s step time (median of {args.rounds} rounds)")
+        print(
+            f"{env_id}: {np.median(ratios[env_id]):.2f}x {PEER}'s step time (median of {args.rounds} rounds); "
+            f"a reset {np.median(reset_times[env_id]):.0f} µs (median of {len(reset_times[env_id])})"
+        )
 
 
 if __name__ == "__main__":
