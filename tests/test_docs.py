@@ -18,7 +18,7 @@ def test_readme_scenario_table_is_generated():
 
 
 def test_readme_speed_table_is_the_generated_one():
-    """The README shows the table ``python -m benchmarks.report --update docs/speed.md`` wrote."""
+    """The README shows the table ``python -m benchmarks.report --update docs/speed.md --update README.md`` wrote."""
     speed = (README.parent / "docs" / "speed.md").read_text()
     marker_start, marker_end = "<!-- speed-table:start", "<!-- speed-table:end"
     assert _between(README.read_text(), marker_start, marker_end) == _between(speed, marker_start, marker_end)
