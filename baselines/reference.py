@@ -2,7 +2,8 @@
 
     python -m baselines.reference results       # one evaluator result per method and scenario (+ figures)
     python -m baselines.reference submissions   # results, then leaderboard/submissions/reference-*.json,
-                                                # validate, verify, and python -m auvbench.leaderboard build
+                                                # validate them, verify the new or changed ones, and
+                                                # python -m auvbench.leaderboard build (verifies every entry)
 
 Input: the complete runs (``result.json`` present) of ``baselines.reference_plan`` under
 ``leaderboard/reference/runs/``. For every method × scenario with at least ``--min-seeds`` complete
@@ -277,16 +278,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "results":
         return 0
     submitted = [e for e in entries if e.is_submitted]
+    written = []
     for entry in submitted:
         changed = write_submission(entry, root)
+        written += [entry.submission_path.as_posix()] if changed else []
         print(f"{entry.submission_path}: {'written' if changed else 'unchanged'}", flush=True)
     files = [e.submission_path.as_posix() for e in submitted]
     if not files:
         print("no complete runs yet: no submission written")
         return 0
     status = leaderboard_cli(root, "validate", *files)
-    if status == 0 and not args.no_verify:
-        status = leaderboard_cli(root, "verify", *files)
+    # A new or changed submission is verified before the build writes anything; `build` then re-evaluates every
+    # entry, so verifying the unchanged ones here as well would only pay for their re-evaluation twice.
+    to_verify = files if args.no_build else written
+    if status == 0 and not args.no_verify and to_verify:
+        status = leaderboard_cli(root, "verify", *to_verify)
     if status == 0 and not args.no_build:
         status = leaderboard_cli(root, "build", *(["--no-verify"] if args.no_verify else []))
     return status

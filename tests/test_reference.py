@@ -102,6 +102,25 @@ def test_submissions_validate_verify_and_rerun_is_a_no_op(repo, capsys):
     assert (repo / entry.submission_path).read_bytes() == before
 
 
+def test_submissions_verify_what_changed_and_leave_the_rest_to_build(repo, tmp_path, monkeypatch):
+    """``build`` re-evaluates every entry, so only a new or changed submission is verified before it."""
+    root = tmp_path / "copy"
+    shutil.copytree(repo, root)
+    calls: list[tuple[str, ...]] = []
+    monkeypatch.setattr(reference, "leaderboard_cli", lambda _root, *args: calls.append(args) or 0)
+    entry = reference.collect(root)[0]
+    (root / entry.submission_path).unlink(missing_ok=True)
+    assert reference.main(["submissions", "--root", str(root)]) == 0
+    file = entry.submission_path.as_posix()
+    assert calls == [("validate", file), ("verify", file), ("build",)]
+    calls.clear()
+    assert reference.main(["submissions", "--root", str(root)]) == 0  # unchanged: build alone re-evaluates
+    assert calls == [("validate", file), ("build",)]
+    calls.clear()
+    assert reference.main(["submissions", "--root", str(root), "--no-build"]) == 0  # no build: verify them all
+    assert calls == [("validate", file), ("verify", file)]
+
+
 def test_an_edited_agent_is_re_evaluated(repo, tmp_path):
     root = tmp_path / "copy"
     shutil.copytree(repo, root)
