@@ -381,8 +381,7 @@ def render(runs: Sequence[MainRun], figures: Mapping[str, list[Path]], report_di
         "",
         "## Status",
         "",
-        f"{len(runs)} of {total} planned main-track runs are complete "
-        f"({compute_hours(runs):.1f} CPU hours of training so far).",
+        status_line(len(runs), total, compute_hours(runs)),
         "",
         "## Headline",
         "",
@@ -399,6 +398,14 @@ def render(runs: Sequence[MainRun], figures: Mapping[str, list[Path]], report_di
         out += ["", *links]
     out += ["", "## Both scenarios together", "", *improvement_matrix(runs), ""]
     return "\n".join(out).replace("\n\n\n", "\n\n")
+
+
+def status_line(complete: int, planned: int, cpu_hours: float) -> str:
+    """The report's status: how many of the planned main-track runs are complete, and their training's CPU hours."""
+    if complete == planned:
+        return f"All {planned} planned main-track runs are complete ({cpu_hours:.1f} CPU hours of training)."
+    hours = f"{cpu_hours:.1f} CPU hours of training so far"
+    return f"{complete} of {planned} planned main-track runs are complete ({hours})."
 
 
 def write_report(root: Path, out: Path = DEFAULT_OUT) -> Path:

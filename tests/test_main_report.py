@@ -129,3 +129,12 @@ def test_the_report_and_its_figures_are_written(repo):
     assert (figures / "performance_profiles.png").stat().st_size > 0
     assert "](figures/reproduction/RandomStatic-v3/test_success_curves.png)" in text
     assert not (repo / "docs/figures/reproduction/RandomDynamic-v3").exists()
+
+
+def test_the_status_says_when_every_planned_run_is_complete():
+    assert main_report.status_line(86, 100, 35.44) == (
+        "86 of 100 planned main-track runs are complete (35.4 CPU hours of training so far)."
+    )
+    assert main_report.status_line(100, 100, 41.06) == (
+        "All 100 planned main-track runs are complete (41.1 CPU hours of training)."
+    )
