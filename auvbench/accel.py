@@ -38,7 +38,8 @@ from auvbench.dynamics import state as state_module
 from auvbench.dynamics.state import wrap_angle_array
 
 ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
-KERNELS = ("post_step", "move_obstacles", "put_barrier_layouts", "sensor_noise")  # the loops of auvbench.vector_kernels
+# the loops of auvbench.vector_kernels
+KERNELS = ("post_step", "post_step_row", "move_obstacles", "put_barrier_layouts", "sensor_noise")
 _THREADED = ("post_step", "move_obstacles", "sensor_noise")  # compiled with parallel=True for num_threads > 1
 
 # The hot-path functions of each model module, callees first.
@@ -263,7 +264,7 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
         return {name: getattr(vector_kernels, name) for name in KERNELS}
     import numba
 
-    names = (*vector_kernels.EQUATIONS, "clip", *KERNELS)
+    names = (*vector_kernels.EQUATIONS, "clip", "row_arrays", *KERNELS)
     # numba validates a cached function by its own source file only; the loops call equations and read constants
     # of other modules, so every clone is named by a digest of those modules' sources: an edit to any of them
     # compiles afresh.

@@ -14,7 +14,7 @@ from auvbench.accel import accelerate
 from auvbench.array_info import array_info, check_info_format
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.env_limits import check_env_kwargs
-from auvbench.fast_step import LayoutStep, fused_step, layout_step, reset_observation, reset_state
+from auvbench.fast_step import LayoutStep, fused_step, layout_step, load_state, start_episode
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import (
@@ -160,6 +160,8 @@ class AUVEnv(gym.Env):
         self.action_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
         self.world = World(self.layout, self.model)
         self._fast = self._fast_constants()
+        if self._fast is not None:
+            load_state(self._fast, self.world)
         self.layout_seed = 0
         self.trail: list[tuple[float, float]] = []
         self._renderer: Any = None
@@ -186,21 +188,21 @@ class AUVEnv(gym.Env):
                 layout_seed = int(self.np_random.integers(TRAIN_SEEDS.start, TRAIN_SEEDS.stop))
             self.layout = self.layout_for_seed(layout_seed)
             self.layout_seed = layout_seed  # once its layout is drawn: a refused seed does not relabel the episode
-        fixed_layout = self.layout is self.world.layout
-        self.world = World(self.layout, self.model)
-        if fixed_layout and self._fast is not None:
-            reset_state(self._fast, self.world)  # the same layout again: only the step's state starts afresh
-        else:
-            self._fast = self._fast_constants()
+        fused = self._fast is not None
+        new_layout = self.layout is not self.world.layout
+        # The fused step detects the reset's events with its kernel, with the first observation.
+        self.world = World(self.layout, self.model, detect_events=not fused)
+        if fused:
+            if new_layout:
+                self._fast = self._fast_constants()
+            observation = start_episode(self._fast, self.world, self.np_random)
+            if self._blind:
+                blind_out(observation)
         self.trail = [(self.world.vehicle.x, self.world.vehicle.y)]
         info = self._info(dict.fromkeys(TERM_NAMES, 0.0))  # the keys of every step's terms, none earned yet
         if self.render_mode == "human":
             self.render()
-        if self._fast is not None:
-            observation = reset_observation(self._fast, self.np_random)
-            if self._blind:
-                blind_out(observation)
-        else:
+        if not fused:
             observation = self.observation_type.observe(self.world, self.np_random)
         if self._array_info:
             info = array_info(info, self.world, self.max_obstacles)
@@ -246,13 +248,15 @@ class AUVEnv(gym.Env):
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self._fast = self._fast_constants()
+        if self._fast is not None:
+            load_state(self._fast, self.world)
 
     def _fast_constants(self) -> LayoutStep | None:
         """The fused step's constants for the current layout, or None where the reference step runs."""
         if not isinstance(self.observation_type, EventTriggeredObservation):
             return None
         return layout_step(
-            self.layout, self.model, self.reward_config, self.observation_type.slots, self.world,
+            self.layout, self.model, self.reward_config, self.observation_type.slots, self.max_obstacles,
             getattr(self, "_fast", None),
         )  # fmt: skip
 

@@ -3,17 +3,20 @@ env on a batch of one (docs/speed.md: a step as cheap as Pendulum's).
 
 :func:`fused_step` advances the vehicle with the model's bound kernel (``World.step``'s actuator and dynamics
 part) and the scripted obstacles, then runs :func:`auvbench.vector_kernels.post_step` on the one row of
-:class:`LayoutStep` for the events, reward terms and event-triggered observation (SPEC §2-§4, Eq. 1-16),
-and builds ``AUVEnv.step``'s info from its arrays. The batched env runs the same kernel over its rows, so the
-step's events, reward and observation are written once (besides the reference modules ``world.py``,
-``reward.py`` and ``observations.py``, which stay the spec and serve the oracle and sonar observations and the
-multi-agent view). ``tests/test_fast_step.py`` checks this step against the reference byte for byte on every
-registered id.
+:class:`LayoutStep` (through ``post_step_row``, which takes its arrays as two buffers) for the events, reward
+terms and event-triggered observation (SPEC §2-§4, Eq. 1-16), and builds ``AUVEnv.step``'s info from its arrays.
+:func:`start_episode` runs the same kernel at a reset, for the reset's events and first observation. The
+batched env runs the same kernel over its rows, so the step's events, reward and observation are written once
+(besides the reference modules ``world.py``, ``reward.py`` and ``observations.py``, which stay the spec and serve
+the oracle and sonar observations and the multi-agent view). ``tests/test_fast_step.py`` checks this step and its
+resets against the reference byte for byte on every registered id.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from functools import cache
+from itertools import chain
 from math import hypot
 from struct import Struct
 from typing import Any, NamedTuple
@@ -24,7 +27,7 @@ from auvbench.accel import bound_kernel, direct_entry, vector_kernel_functions
 from auvbench.dynamics import VehicleModel, VehicleState
 from auvbench.reward import TERM_NAMES, RewardConfig, coefficient_vector, total_reward
 from auvbench.scenarios import Motion, ScenarioSpec
-from auvbench.vector_kernels import StepArrays
+from auvbench.vector_kernels import StepArrays, row_arrays, row_buffer_sizes
 from auvbench.world import END_TOLERANCE, StepEvents, World
 
 _STATE = Struct("7d")  # a VehicleState written into the kernel's (1, 7) array in one call
@@ -35,23 +38,28 @@ class LayoutStep(NamedTuple):
     for a batch of one, with the arrays the step writes (views of those arguments)."""
 
     reward: RewardConfig  # the source of the reward coefficients in arguments
+    shared: tuple  # the layout's arena, target radius, sensor range and noise std, as written into arguments
     kernel: Callable[..., tuple]  # the model's step kernel for dt and substeps (auvbench.accel.bound_kernel)
     plain_rudder: bool  # no action delay and no rudder failure: the command is applied as given
     motions: list[tuple[float, float, float, float, float, float] | None]  # per obstacle: end a, unit, length, speed
     moving: list[int]  # indices of the moving obstacles
     dt: float  # control step, s
+    substeps: int  # RK4 substeps of a control step
     range_noise_std: float  # m, on the measured distance (observation only)
     bearing_noise_std: float  # rad, on the measured bearing (observation only)
-    post_step: Callable[..., None]  # auvbench.vector_kernels.post_step for these arguments (accel.direct_entry)
-    arguments: StepArrays  # post_step's
+    post_step: Callable[..., None]  # auvbench.vector_kernels.post_step_row for call (accel.direct_entry)
+    arguments: StepArrays  # post_step's, views into the buffers of call
+    call: tuple  # post_step_row's arguments: the buffers, rows, charge_once, oracle
     vehicle: np.ndarray  # (1, 7) in
-    positions: np.ndarray  # (1, K, 2) in
-    noise: np.ndarray  # (K, 2) in: range and bearing noise scaled by their std
-    in_unsafe: np.ndarray  # (K,) state
+    positions: np.ndarray  # (1, K, 2) in, K >= k: the env's max_obstacles columns
+    by_count: dict[int, tuple]  # per obstacle count k: the views below and position_struct (kept across layouts)
+    position_struct: Struct  # writes the layout's k positions (2 k floats) into positions
+    noise: np.ndarray  # (k, 2) in: range and bearing noise scaled by their std
+    in_unsafe: np.ndarray  # (k,) state
     target_distance: np.ndarray  # (1,) state
-    min_distances: np.ndarray  # (K,) state
-    distances: np.ndarray  # (K,) out
-    detected: np.ndarray  # (K,) out
+    min_distances: np.ndarray  # (k,) state
+    distances: np.ndarray  # (k,) out
+    detected: np.ndarray  # (k,) out
     flags: np.ndarray  # (4,) out: collision, out of bounds, inside the target circle, entered an unsafe zone
     terms: np.ndarray  # (7,) out, reward.TERM_NAMES
     observation: np.ndarray  # (4 + 2 slots,) float32 out
@@ -62,137 +70,158 @@ def layout_step(
     model: VehicleModel,
     reward: RewardConfig,
     slots: int,
-    world: World,
+    max_obstacles: int,
     previous: LayoutStep | None = None,
 ) -> LayoutStep:
-    """The step of ``layout`` for a model, a reward and ``slots`` observation slots, its state taken from
-    ``world`` (just reset). ``previous``: this env's step of an earlier layout, whose entry point (its argument
-    types are always these), one-row arrays and, for the same reward, coefficients are taken over."""
+    """The step of ``layout`` for a model, a reward and ``slots`` observation slots, in arrays of
+    ``max_obstacles`` obstacle columns (the layout's own first, marked in the kernel's mask). ``previous``: this
+    env's step of an earlier layout, whose arrays (always of these shapes and types), entry point and, for the
+    same reward, coefficients are taken over and written in place (cheaper than new ones). The state arrays are
+    written by :func:`start_episode` or :func:`load_state`."""
     obstacles = layout.obstacles
     k = len(obstacles)
-    # SPEC §4's circles: radius phi_o, collision radius phi_o + margin, unsafe radius (layout.collision_radius and
-    # unsafe_radius: the same float additions, done by numpy on the row).
-    radius = np.array([o.radius for o in obstacles], dtype=np.float64).reshape(1, k)
+    if k > max_obstacles:
+        raise ValueError(f"layout {layout.name!r}: {k} obstacles, more than the env's max_obstacles {max_obstacles}")
+    arguments, call = (previous.arguments, previous.call) if previous is not None else _row_arrays(slots, max_obstacles)
     arena = layout.arena
     perturbations = layout.perturbations
-    sensor_range = layout.sensor_range
-    # The state arrays are filled from the world by reset_state below; the arrays of one row are taken over
-    # from the previous layout's step and written in place (cheaper than new ones).
-    shared = previous.arguments if previous is not None else _row_arrays(slots)
-    same_reward = previous is not None and previous.reward is reward
-    shared.target[0] = layout.target
-    shared.target_radius[0] = layout.target_radius
-    shared.arena[0] = (arena.x_min, arena.x_max, arena.y_min, arena.y_max)
-    shared.target_scale[0] = hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius
-    shared.spans[0] = (arena.x_max - arena.x_min, arena.y_max - arena.y_min)
-    shared.scale[0] = shared.sensor_range[0] = sensor_range
-    shared.range_noisy[0] = perturbations.range_noise_std > 0.0
-    shared.bearing_noisy[0] = perturbations.bearing_noise_std > 0.0
-    positions = np.zeros((1, k, 2))
-    noise = np.zeros((1, k, 2))
-    in_unsafe = np.zeros((1, k), dtype=bool)
-    min_distances = np.zeros((1, k))
-    distances = np.zeros((1, k))
-    detected = np.zeros((1, k), dtype=bool)
-    mask = np.empty((1, k), dtype=bool)
-    mask.fill(True)  # np.ones costs about 1.5 µs more
-    arguments = shared._replace(
-        positions=positions,
-        mask=mask,
-        radius=radius,
-        collision_radius=radius + layout.collision_margin,
-        unsafe_radius=radius + layout.unsafe_margin,
-        noise=noise,
-        coefficients=previous.arguments.coefficients if same_reward else np.asarray(coefficient_vector(reward)),
-        charge_once=reward.unsafe_penalty_mode == "once",
-        in_unsafe=in_unsafe,
-        min_distances=min_distances,
-        distances=distances,
-        detected=detected,
-        keys=np.empty((1, k, 2)),
-    )
-    vehicle, target_distance, flags = arguments.vehicle, arguments.target_distance, arguments.flags
-    terms, observations = arguments.terms, arguments.observations
+    arguments.target[0] = layout.target
+    # What a random family's layouts share (an arena object among them) is written only when it changes.
+    shared = (arena, layout.target_radius, layout.sensor_range, perturbations.range_noise_std,
+              perturbations.bearing_noise_std)  # fmt: skip
+    if previous is None or previous.shared != shared:
+        arguments.target_radius[0] = layout.target_radius
+        arguments.arena[0] = (arena.x_min, arena.x_max, arena.y_min, arena.y_max)
+        arguments.target_scale[0] = hypot(arena.abs_x_max, arena.abs_y_max) - layout.target_radius
+        arguments.spans[0] = (arena.x_max - arena.x_min, arena.y_max - arena.y_min)
+        arguments.scale[0] = arguments.sensor_range[0] = layout.sensor_range
+        arguments.range_noisy[0] = perturbations.range_noise_std > 0.0
+        arguments.bearing_noisy[0] = perturbations.bearing_noise_std > 0.0
+    # SPEC §4's circles: radius phi_o, collision radius phi_o + margin, unsafe radius (layout.collision_radius and
+    # unsafe_radius: the same float additions, done by numpy on the row; the padded columns are never read).
+    radius = arguments.radius
+    if previous is None or len(previous.distances) != k:
+        arguments.mask[0, :k] = True
+        arguments.mask[0, k:] = False
+    by_count = previous.by_count if previous is not None else {}
+    if k not in by_count:  # views of the first k obstacle columns, and the writer of k positions
+        by_count[k] = (
+            arguments.noise[0, :k], arguments.in_unsafe[0, :k], arguments.min_distances[0, :k],
+            arguments.distances[0, :k], arguments.detected[0, :k], _doubles(2 * k),
+        )  # fmt: skip
+    noise, in_unsafe, min_distances, distances, detected, position_struct = by_count[k]
+    _doubles(k).pack_into(radius, 0, *[o.radius for o in obstacles])
+    np.add(radius, layout.collision_margin, out=arguments.collision_radius)
+    np.add(radius, layout.unsafe_margin, out=arguments.unsafe_radius)
+    if previous is None or previous.reward is not reward:
+        arguments.coefficients[:] = coefficient_vector(reward)
+        charge_once = reward.unsafe_penalty_mode == "once"
+        arguments = arguments._replace(charge_once=charge_once)
+        call = (*call[:4], charge_once, call[5])
     motions = [None if o.motion is None else _motion_constants(o.motion) for o in obstacles]
-    step = LayoutStep(
+    same_timing = previous is not None and previous.dt == layout.dt and previous.substeps == layout.substeps
+    return LayoutStep(
         reward=reward,
-        kernel=bound_kernel(model, layout.dt, layout.substeps),
+        shared=shared,
+        kernel=previous.kernel if same_timing else bound_kernel(model, layout.dt, layout.substeps),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
         motions=motions,
         moving=[j for j, motion in enumerate(motions) if motion is not None],
         dt=layout.dt,
+        substeps=layout.substeps,
         range_noise_std=perturbations.range_noise_std,
         bearing_noise_std=perturbations.bearing_noise_std,
-        post_step=previous.post_step if previous is not None else direct_entry(exact_post_step(), arguments),
+        post_step=previous.post_step if previous is not None else direct_entry(exact_post_step_row(), call),
         arguments=arguments,
-        vehicle=vehicle,
-        positions=positions,
-        noise=noise[0],
-        in_unsafe=in_unsafe[0],
-        target_distance=target_distance,
-        min_distances=min_distances[0],
-        distances=distances[0],
-        detected=detected[0],
-        flags=flags[0],
-        terms=terms[:, 0],
-        observation=observations[0],
-    )
-    reset_state(step, world)
-    return step
-
-
-def _row_arrays(slots: int) -> StepArrays:
-    """:class:`StepArrays` for a batch of one, with the arrays that do not depend on the number of obstacles
-    (the others, and the reward coefficients, are placeholders replaced per layout)."""
-    no_obstacles = np.zeros((1, 0))
-    return StepArrays(
-        rows=np.zeros(1, dtype=np.int64),
-        vehicle=np.zeros((1, 7)),
-        positions=np.zeros((1, 0, 2)),
-        mask=np.zeros((1, 0), dtype=bool),
-        radius=no_obstacles,
-        collision_radius=no_obstacles,
-        unsafe_radius=no_obstacles,
-        target=np.zeros((1, 2)),
-        target_radius=np.zeros(1),
-        arena=np.zeros((1, 4)),
-        target_scale=np.zeros(1),
-        spans=np.zeros((1, 2)),
-        scale=np.zeros(1),
-        sensor_range=np.zeros(1),
-        noise=np.zeros((1, 0, 2)),
-        range_noisy=np.zeros(1, dtype=bool),
-        bearing_noisy=np.zeros(1, dtype=bool),
-        coefficients=np.zeros(0),
-        charge_once=False,
-        oracle=False,
-        in_unsafe=np.zeros((1, 0), dtype=bool),
-        target_distance=np.zeros(1),
-        min_distances=no_obstacles,
-        distances=no_obstacles,
-        detected=np.zeros((1, 0), dtype=bool),
-        flags=np.zeros((1, 4), dtype=bool),
-        terms=np.zeros((len(TERM_NAMES), 1)),
-        rewards=np.zeros(1),  # Eq. 16 is summed from the terms, as reward.total_reward does
-        observations=np.zeros((1, 4 + 2 * slots), dtype=np.float32),
-        keys=np.empty((1, 0, 2)),
+        call=call,
+        vehicle=arguments.vehicle,
+        positions=arguments.positions,
+        by_count=by_count,
+        position_struct=position_struct,
+        noise=noise,
+        in_unsafe=in_unsafe,
+        target_distance=arguments.target_distance,
+        min_distances=min_distances,
+        distances=distances,
+        detected=detected,
+        flags=previous.flags if previous is not None else arguments.flags[0],
+        terms=previous.terms if previous is not None else arguments.terms[:, 0],
+        observation=previous.observation if previous is not None else arguments.observations[0],
     )
 
 
-def exact_post_step() -> Callable[..., None]:
-    """The step kernel compiled with CPython's hypot (:func:`auvbench.accel.vector_kernel_functions`)."""
-    return vector_kernel_functions(exact=True)["post_step"]
+@cache
+def _doubles(n: int) -> Struct:
+    """``n`` float64 in native order: a list of Python floats written into an array's first ``n`` in one call
+    (about half the time of numpy's conversion of a list of 17 position pairs)."""
+    return Struct(f"{n}d")
 
 
-def reset_state(step: LayoutStep, world: World) -> None:
-    """The step's state arrays from ``world`` (just reset): for a new layout, and for another episode on the
-    same one."""
+def _row_arrays(slots: int, max_obstacles: int) -> tuple[StepArrays, tuple]:
+    """The kernel's buffers for a batch of one with ``max_obstacles`` obstacle columns: :class:`StepArrays` of
+    views into them (written from Python) and :func:`auvbench.vector_kernels.post_step_row`'s arguments (the
+    compiled call, whose ``charge_once`` :func:`layout_step` sets per reward)."""
+    n_floats, n_bools = row_buffer_sizes(max_obstacles)
+    floats, bools = np.zeros(n_floats), np.zeros(n_bools, dtype=bool)
+    observations = np.zeros((1, 4 + 2 * slots), dtype=np.float32)
+    call = (floats, bools, observations, np.zeros(1, dtype=np.int64), False, False)  # et: not the oracle
+    arguments = StepArrays(*row_arrays(*call))
+    arguments.radius.fill(1.0)  # the padded columns' (never read)
+    return arguments, call
+
+
+def exact_post_step_row() -> Callable[..., None]:
+    """The single env's call of the step kernel (``post_step_row``) compiled with CPython's hypot
+    (:func:`auvbench.accel.vector_kernel_functions`)."""
+    return vector_kernel_functions(exact=True)["post_step_row"]
+
+
+def _write_positions(step: LayoutStep, world: World) -> None:
+    """The vehicle's state and the obstacles' positions from ``world`` into the kernel's arrays."""
     _STATE.pack_into(step.vehicle, 0, *world.vehicle)
-    if world.obstacle_positions:
-        step.positions[0] = world.obstacle_positions
+    step.position_struct.pack_into(step.positions, 0, *chain.from_iterable(world.obstacle_positions))
+
+
+def load_state(step: LayoutStep, world: World) -> None:
+    """The step's state arrays from ``world`` at any point of an episode (a new env, an unpickled one)."""
+    _write_positions(step, world)
     step.in_unsafe[:] = world.events.unsafe
     step.target_distance[0] = world.events.target_distance
     step.min_distances[:] = world.min_distances
+
+
+def start_episode(step: LayoutStep, world: World, rng: np.random.Generator) -> np.ndarray:
+    """An episode's start on ``world``, built with ``detect_events=False``: its events and running minima at reset
+    (``World._events`` with no unsafe zone entered before and no approach: the same floats) and its first
+    observation (``EventTriggeredObservation.observe``: the same floats and noise draws), from the step kernel run
+    on the reset state without a step. Returns the observation."""
+    _write_positions(step, world)
+    step.in_unsafe[:] = False
+    step.min_distances[:] = np.inf  # the kernel's running minimum then starts at the reset's distances
+    if step.range_noise_std or step.bearing_noise_std:
+        _draw_noise(step, rng)
+    step.post_step(*step.call)  # its reward terms are not paid: an episode's first step pays the first
+    _record_events(world, step, None)
+    return step.observation.copy()
+
+
+def _record_events(world: World, step: LayoutStep, previous_target_distance: float | None) -> StepEvents:
+    """``world.events`` and ``world.min_distances`` from the kernel's outputs (``World._events``, SPEC §4: the
+    approach is zero at reset, where there is no previous target distance). Returns the events."""
+    collision, out_of_bounds, success, entered = step.flags.tolist()
+    rho_t = step.target_distance.item()
+    world.events = events = StepEvents(
+        step.distances.tolist(),
+        collision,
+        out_of_bounds,
+        success,
+        step.in_unsafe.tolist(),
+        entered,
+        rho_t,
+        0.0 if previous_target_distance is None else previous_target_distance - rho_t,
+    )
+    world.min_distances = step.min_distances.tolist()
+    return events
 
 
 def _motion_constants(motion: Motion) -> tuple[float, float, float, float, float, float]:
@@ -241,17 +270,6 @@ def _draw_noise(step: LayoutStep, rng: np.random.Generator) -> None:
         step.noise[:, 1] = bearing_std * normals[:, -1]
 
 
-def reset_observation(step: LayoutStep, rng: np.random.Generator) -> np.ndarray:
-    """The first observation of an episode (``EventTriggeredObservation.observe`` of the world just reset, the
-    same floats and noise draws), from the step kernel run on the state :func:`reset_state` wrote, without a
-    step. It leaves that state as it was: its unsafe flags, running minima and target distance are already the
-    reset's (``World``'s events at reset), which the kernel computes again from the same positions."""
-    if step.range_noise_std or step.bearing_noise_std:
-        _draw_noise(step, rng)
-    step.post_step(*step.arguments)
-    return step.observation.copy()
-
-
 def fused_step(
     world: World, command_rad: float, step: LayoutStep, layout_seed: int, rng: np.random.Generator
 ) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
@@ -273,15 +291,11 @@ def fused_step(
     if c.range_noise_std or c.bearing_noise_std:
         _draw_noise(c, rng)
     # Events (World._events), reward terms (reward.reward_terms) and the observation, in the shared kernel.
-    c.post_step(*c.arguments)
-    distances = c.distances.tolist()
-    unsafe = c.in_unsafe.tolist()
-    collision, out_of_bounds, success, entered = c.flags.tolist()
-    rho_t = c.target_distance.item()
-    world.events = StepEvents(
-        distances, collision, out_of_bounds, success, unsafe, entered, rho_t, world.events.target_distance - rho_t
-    )
-    world.min_distances = c.min_distances.tolist()
+    previous_target_distance = world.events.target_distance
+    c.post_step(*c.call)
+    events = _record_events(world, c, previous_target_distance)
+    distances, unsafe, collision, success = events.distances, events.unsafe, events.collision, events.success
+    out_of_bounds = events.out_of_bounds
     terms = dict(zip(TERM_NAMES, c.terms.tolist()))
     info = {  # env.step_info: plain Python values (numpy arrays would cost about 2 µs a step)
         "position": (vehicle[0], vehicle[1]),

@@ -13,6 +13,7 @@ import operator
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 from auvbench.dynamics import VehicleModel, VehicleState
 from auvbench.scenarios.spec import Motion, Obstacle, ScenarioSpec
@@ -72,13 +73,13 @@ class StepEvents:
 class World:
     """State of one episode: the vehicle, the obstacles, the actuator perturbations and the running minima."""
 
-    def __init__(self, layout: ScenarioSpec, model: VehicleModel) -> None:
+    def __init__(self, layout: ScenarioSpec, model: VehicleModel, *, detect_events: bool = True) -> None:
+        """The world at the start of an episode. ``detect_events=False`` leaves ``events`` and ``min_distances``
+        to the caller, which sets them before anything reads them: the single env's fused step detects the
+        reset's events with its step kernel (:func:`auvbench.fast_step.start_episode`), the same floats."""
         self.layout = layout
         self.model = model
         self.current_velocity = layout.perturbations.current.velocity()
-        self.collision_radii = [layout.collision_radius(o) for o in layout.obstacles]
-        self.unsafe_radii = [layout.unsafe_radius(o) for o in layout.obstacles]
-        self._all_static = all(o.motion is None for o in layout.obstacles)
         x, y, psi = layout.start
         self.vehicle: VehicleState = model.initial_state(x, y, psi, current_xy=self.current_velocity)
         self.obstacle_positions: list[tuple[float, float]] = [o.position for o in layout.obstacles]
@@ -88,8 +89,27 @@ class World:
         self.steps = 0
         self._pending_commands: deque[float] = deque([0.0] * layout.perturbations.action_delay)
         self._stuck_command: float | None = None
-        self.events = self._events(previous_unsafe=[False] * len(layout.obstacles), previous_target_distance=None)
-        self.min_distances = list(self.events.distances)
+        self.events: StepEvents
+        self.min_distances: list[float]  # running minimum distance from each obstacle's centre, m
+        if detect_events:
+            self.events = self._events(previous_unsafe=[False] * len(layout.obstacles), previous_target_distance=None)
+            self.min_distances = list(self.events.distances)
+
+    # Read by the reference step and the privileged controller (the fused step has them in its arrays): built on
+    # first use, not at every reset.
+    @cached_property
+    def collision_radii(self) -> list[float]:
+        """Each obstacle's collision radius, m (SPEC §4)."""
+        return [self.layout.collision_radius(o) for o in self.layout.obstacles]
+
+    @cached_property
+    def unsafe_radii(self) -> list[float]:
+        """Each obstacle's unsafe-zone radius, m (Eq. 12)."""
+        return [self.layout.unsafe_radius(o) for o in self.layout.obstacles]
+
+    @cached_property
+    def _all_static(self) -> bool:
+        return all(o.motion is None for o in self.layout.obstacles)
 
     def scripted_velocities(self) -> list[tuple[float, float]]:
         """The scenario's own obstacle velocities for the next step (static obstacles: zero)."""

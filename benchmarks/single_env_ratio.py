@@ -52,15 +52,20 @@ def main(argv: list[str] | None = None) -> None:
     reset_times: dict[str, list[float]] = {env_id: [] for env_id in (PEER, *IDS)}
     runs = {env_id: _timed(env_id, args.steps, reset_times[env_id]) for env_id in (PEER, *IDS)}
     ratios: dict[str, list[float]] = {env_id: [] for env_id in IDS}
+    peer_times: list[float] = []
     for _ in range(args.rounds):
         times = {env_id: run() for env_id, run in runs.items()}
+        peer_times.append(times[PEER])
         for env_id in IDS:
             ratios[env_id].append(times[env_id] / times[PEER])
-    print(f"auvbench from {auvbench.__file__}")
+    print(f"auvbench from {auvbench.__file__}; {PEER}: {np.median(peer_times):.1f} µs a step (median of {args.rounds})")
     for env_id in IDS:
+        resets = reset_times[env_id]
+        reset_share = sum(resets) / (args.rounds * args.steps)  # µs of resets per step
         print(
             f"{env_id}: {np.median(ratios[env_id]):.2f}x {PEER}'s step time (median of {args.rounds} rounds); "
-            f"a reset {np.median(reset_times[env_id]):.0f} µs (median of {len(reset_times[env_id])})"
+            f"a reset {np.median(resets):.0f} µs (median of {len(resets)}), {reset_share:.2f} µs a step on "
+            f"average; the steps alone {np.median(ratios[env_id]) - reset_share / np.median(peer_times):.2f}x"
         )
 
 

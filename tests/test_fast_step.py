@@ -56,10 +56,17 @@ def _assert_same_episodes(
     def reset_both(seed: int | None) -> None:
         """Reset both envs; their first observations and infos are the same too (the fused env's observation
         comes from the step kernel)."""
+        previous_count = len(fast.unwrapped.layout.obstacles)
         out_fast, out_reference = fast.reset(seed=seed), reference.reset(seed=seed)
         assert out_fast[0].tobytes() == out_reference[0].tobytes(), f"{env_id} {kwargs} reset"
         assert_same_info(out_fast[1], out_reference[1], f"{env_id} {kwargs} reset")
+        # The fused env detects the reset's events with its kernel (World(detect_events=False)).
+        assert fast.unwrapped.world.events == reference.unwrapped.world.events, f"{env_id} {kwargs} reset"
+        assert fast.unwrapped.world.min_distances == reference.unwrapped.world.min_distances
         reached["reset"] += 1
+        count = len(fast.unwrapped.layout.obstacles)
+        reached["padded obstacle columns"] += count < fast.unwrapped.max_obstacles
+        reached["a layout of another obstacle count"] += count != previous_count
 
     reset_both(11)
     used_fast = False
@@ -127,6 +134,7 @@ def test_the_equivalence_tests_reach_every_branch_of_the_step():
     expected = [
         "collision", "out_of_bounds", "is_success", "truncation", "unsafe entry", "obstacle term",
         "obstacle out of reach", "slot distance tie", "range noise brings an obstacle into reach",
+        "padded obstacle columns", "a layout of another obstacle count",
     ]  # fmt: skip
     assert {name: reached[name] for name in expected if reached[name] == 0} == {}
 
@@ -163,3 +171,30 @@ def test_a_new_layout_takes_the_reward_config_the_env_holds_then():
     env.reset(seed=2)
     _, _, _, _, info = env.step(np.array([0.3], dtype=np.float32))
     assert info["reward_terms"] == reward_terms(env.reward_config, env.world)
+
+
+def test_the_single_env_kernel_buffers_are_divided_into_post_steps_arrays_without_overlap():
+    """``vector_kernels.row_arrays`` gives ``post_step``'s arguments in ``StepArrays``' order with their shapes for
+    one sub-env, as views that cover the two buffers of ``row_buffer_sizes`` exactly once each."""
+    from auvbench.vector_kernels import StepArrays, row_arrays, row_buffer_sizes
+
+    k, slots = 5, 3
+    n_floats, n_bools = row_buffer_sizes(k)
+    floats, bools = np.zeros(n_floats), np.zeros(n_bools, dtype=bool)
+    observations = np.zeros((1, 4 + 2 * slots), dtype=np.float32)
+    arrays = StepArrays(*row_arrays(floats, bools, observations, np.zeros(1, dtype=np.int64), True, False))
+    assert arrays.charge_once is True and arrays.oracle is False and arrays.observations is observations
+    shapes = {
+        "vehicle": (1, 7), "positions": (1, k, 2), "noise": (1, k, 2), "keys": (1, k, 2), "terms": (7, 1),
+        "coefficients": (8,), "mask": (1, k), "flags": (1, 4), "target_radius": (1,), "arena": (1, 4),
+    }  # fmt: skip
+    for name, shape in shapes.items():
+        assert getattr(arrays, name).shape == shape, name
+    for buffer in (floats, bools):
+        covered = np.zeros(len(buffer), dtype=int)
+        base = buffer.__array_interface__["data"][0]
+        for value in arrays:
+            if isinstance(value, np.ndarray) and np.shares_memory(value, buffer):
+                start = (value.__array_interface__["data"][0] - base) // buffer.itemsize
+                covered[start : start + value.size] += 1
+        assert (covered == 1).all(), covered

@@ -31,6 +31,7 @@ Seeds 0-9,999 are for training, 10,000-10,999 the held-out test set (as for v0).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, fields
 from functools import cached_property
 
@@ -140,6 +141,13 @@ class BarrierLayoutConfig:
     def parameters(self) -> np.ndarray:
         """The config as the kernel's float vector (field order of :data:`_PARAMETER_NAMES`)."""
         return np.asarray([v for name in _PARAMETER_NAMES for v in _flat(getattr(self, name))], dtype=np.float64)
+
+    @cached_property
+    def arena_spec(self) -> Arena:
+        """The :class:`~auvbench.scenarios.spec.Arena` of ``arena``, built (and checked) once: every layout of
+        this config shares it."""
+        x_min, x_max, y_min, y_max = self.arena
+        return Arena(x_min=x_min, x_max=x_max, y_min=y_min, y_max=y_max)
 
     @cached_property
     def kernel_parameters(self) -> np.ndarray:
@@ -409,15 +417,26 @@ def draw_arrays(
     return _kernel_arrays(config, seed_array, parallel)
 
 
+class _CompiledLayoutBatch(dict):
+    """``{parallel: compiled layout_batch}``, filled on first use (auvbench.accel imports this module)."""
+
+    def __missing__(self, parallel: bool) -> Callable[..., None]:
+        from auvbench.accel import compiled_layout_batch  # numba, where it is there, compiles the same function
+
+        self[parallel] = compiled_layout_batch(parallel)
+        return self[parallel]
+
+
+_LAYOUT_BATCH = _CompiledLayoutBatch()
+
+
 def _kernel_arrays(
     config: BarrierLayoutConfig, seed_array: np.ndarray, parallel: bool
 ) -> tuple[np.ndarray, np.ndarray]:
     """:func:`draw_arrays` for seeds already checked (int64, >= 0)."""
     obstacles = np.zeros((len(seed_array), config.n_obstacles[1], len(OBSTACLE_COLUMNS)))
     scalars = np.zeros((len(seed_array), len(SCALAR_COLUMNS)))
-    from auvbench.accel import compiled_layout_batch  # numba, where it is there, compiles the same function
-
-    compiled_layout_batch(parallel)(config.kernel_parameters, seed_array, obstacles, scalars)
+    _LAYOUT_BATCH[parallel](config.kernel_parameters, seed_array, obstacles, scalars)
     return obstacles, scalars
 
 
@@ -429,16 +448,21 @@ def spec_from_arrays(
     a sample of seeds across the training and test sets passes the checks)."""
     make = _checked if check else unchecked
     make_obstacle = Obstacle if check else unchecked_obstacle
+    rows = obstacles[: int(scalars[8])]
+    moving = rows[:, 3].tolist()
     items = []
-    for row in obstacles[: int(scalars[8])].tolist():  # Python floats, as float() of each entry gives
-        x, y, radius, moving, ax, ay, bx, by, speed, toward_b = row
-        toward = "b" if toward_b else "a"
-        motion = make(Motion, end_a=(ax, ay), end_b=(bx, by), speed=speed, toward=toward) if moving else None
+    # Python floats, as float() of each entry gives; a static obstacle reads 3 of the 10 columns (a reset builds
+    # up to 26, and converting the unread columns took about a third of the spec's time).
+    for j, (x, y, radius) in enumerate(rows[:, :3].tolist()):
+        motion = None
+        if moving[j]:
+            ax, ay, bx, by, speed, toward_b = rows[j, 4:].tolist()
+            toward = "b" if toward_b else "a"
+            motion = make(Motion, end_a=(ax, ay), end_b=(bx, by), speed=speed, toward=toward)
         items.append(make_obstacle((x, y), radius, motion))
     failure = None
     if scalars[7] >= 0:
         failure = RudderFailure(step=int(scalars[7]), kind="weakened", factor=config.rudder_failure_factor)
-    x_min, x_max, y_min, y_max = config.arena
     current = make(Current, speed=float(scalars[5]), direction=float(scalars[6]))
     return make(
         ScenarioSpec,
@@ -447,7 +471,7 @@ def spec_from_arrays(
         start=(float(scalars[0]), float(scalars[1]), float(scalars[2])),
         target=(float(scalars[3]), float(scalars[4])),
         target_radius=config.target_radius,
-        arena=make(Arena, x_min=x_min, x_max=x_max, y_min=y_min, y_max=y_max),
+        arena=config.arena_spec,
         sensor_range=config.sensor_range,
         collision_margin=COLLISION_MARGIN,
         max_episode_steps=config.max_episode_steps,

@@ -321,19 +321,18 @@ def unchecked(cls: type[Spec], **values: Any) -> Spec:
     defaults), without ``__post_init__``'s conversions and checks. Only for a generator's output in the types
     the checks would give (Python floats, tuples), whose layouts the tests validate seed by seed
     (:func:`auvbench.scenarios.barrier_layouts.spec_from_arrays`): a reset then pays for no checks."""
+    names, required, plain, factories = _field_defaults(cls)
+    if not names.issuperset(values):
+        raise TypeError(f"unchecked {cls.__name__}: no field named {', '.join(sorted(set(values) - names))}")
+    if not required.issubset(values):
+        missing = sorted(required - set(values))
+        raise TypeError(f"unchecked {cls.__name__}: field {missing[0]} has no default and was not given")
     instance = object.__new__(cls)
     state = instance.__dict__  # a frozen dataclass forbids setattr, not its __dict__
-    given = 0
-    for name, default in _defaults(cls):
-        if name in values:
-            given += 1
-        elif default is None:
-            raise TypeError(f"unchecked {cls.__name__}: field {name} has no default and was not given")
-        else:
-            state[name] = default()
-    if given != len(values):
-        unknown = sorted(set(values) - {name for name, _ in _defaults(cls)})
-        raise TypeError(f"unchecked {cls.__name__}: no field named {', '.join(unknown)}")
+    state.update(plain)
+    for name, factory in factories:
+        if name not in values:
+            state[name] = factory()
     state.update(values)
     return instance
 
@@ -349,21 +348,20 @@ def unchecked_obstacle(position: Point, radius: float, motion: Motion | None) ->
     return obstacle
 
 
-_DEFAULTS: dict[type, tuple[tuple[str, Any], ...]] = {}
+_FIELD_DEFAULTS: dict[type, tuple[frozenset[str], frozenset[str], dict[str, Any], tuple[tuple[str, Any], ...]]] = {}
 
 
-def _defaults(cls: type) -> tuple[tuple[str, Any], ...]:
-    """``(field name, default factory or None)`` of every field of the dataclass ``cls``, looked up once."""
-    if cls not in _DEFAULTS:
-        _DEFAULTS[cls] = tuple(
-            (
-                f.name,
-                f.default_factory
-                if f.default_factory is not MISSING
-                else None
-                if f.default is MISSING
-                else (lambda d=f.default: d),
-            )
-            for f in fields(cls)
+def _field_defaults(
+    cls: type,
+) -> tuple[frozenset[str], frozenset[str], dict[str, Any], tuple[tuple[str, Any], ...]]:
+    """The fields of the dataclass ``cls``, looked up once: ``(names, required names, {name: plain default},
+    ((name, default factory), ...))``."""
+    if cls not in _FIELD_DEFAULTS:
+        all_fields = fields(cls)
+        _FIELD_DEFAULTS[cls] = (
+            frozenset(f.name for f in all_fields),
+            frozenset(f.name for f in all_fields if f.default is MISSING and f.default_factory is MISSING),
+            {f.name: f.default for f in all_fields if f.default is not MISSING},
+            tuple((f.name, f.default_factory) for f in all_fields if f.default_factory is not MISSING),
         )
-    return _DEFAULTS[cls]
+    return _FIELD_DEFAULTS[cls]
