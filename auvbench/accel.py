@@ -311,10 +311,10 @@ _ENTRIES: dict[tuple, Callable[..., Any]] = {}
 
 def direct_entry(function: Callable[..., Any], arguments: tuple) -> Callable[..., Any]:
     """``function`` compiled for the types of ``arguments`` and called without numba's per-call type dispatch
-    (its compiled entry point: about 1 µs less a call for the 30 arguments of ``post_step``), or ``function``
-    itself if it is not compiled. Only for arguments of exactly these types (dtype, dimensions, C order): the
-    caller keeps the arrays it passes and writes into them. Cached by those types (numba's typeof costs about
-    25 µs for 30 arguments)."""
+    (its compiled entry point: about 1 µs less a call for the 30 arguments of ``post_step``; the single env
+    calls ``post_step_row`` this way, with 6), or ``function`` itself if it is not compiled. Only for arguments of
+    exactly these types (dtype, dimensions, C order): the caller keeps the arrays it passes and writes into them.
+    Cached by those types (numba's typeof costs about 25 µs for 30 arguments)."""
     if not hasattr(function, "overloads"):
         return function
     key = (id(function), *((a.dtype.str, a.ndim, a.flags.c_contiguous) if isinstance(a, np.ndarray) else type(a)

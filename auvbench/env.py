@@ -189,11 +189,12 @@ class AUVEnv(gym.Env):
             self.layout = self.layout_for_seed(layout_seed)
             self.layout_seed = layout_seed  # once its layout is drawn: a refused seed does not relabel the episode
         fused = self._fast is not None
-        new_layout = self.layout is not self.world.layout
+        # A new layout, or a reward_config replaced since the step arrays were written, rewrites them.
+        stale = self.layout is not self.world.layout or (fused and self._fast.reward is not self.reward_config)
         # The fused step detects the reset's events with its kernel, with the first observation.
         self.world = World(self.layout, self.model, detect_events=not fused)
         if fused:
-            if new_layout:
+            if stale:
                 self._fast = self._fast_constants()
             observation = start_episode(self._fast, self.world, self.np_random)
             if self._blind:

@@ -3,10 +3,11 @@ env on a batch of one (docs/speed.md: a step as cheap as Pendulum's).
 
 :func:`fused_step` advances the vehicle with the model's bound kernel (``World.step``'s actuator and dynamics
 part) and the scripted obstacles, then runs :func:`auvbench.vector_kernels.post_step` on the one row of
-:class:`LayoutStep` (through ``post_step_row``, which takes its arrays as two buffers) for the events, reward
-terms and event-triggered observation (SPEC §2-§4, Eq. 1-16), and builds ``AUVEnv.step``'s info from its arrays.
-:func:`start_episode` runs the same kernel at a reset, for the reset's events and first observation. The
-batched env runs the same kernel over its rows, so the step's events, reward and observation are written once
+:class:`LayoutStep` (through ``post_step_row``, which takes its arrays as two buffers, of floats and of flags, and
+the observation row) for the events, reward terms and event-triggered observation (SPEC §2-§4, Eq. 1-16), and
+builds ``AUVEnv.step``'s info from its arrays. :func:`start_episode` runs the same kernel at a reset, for the
+reset's events and first observation. The batched env runs the same kernel over its rows, so the step's events,
+reward and observation are written once
 (besides the reference modules ``world.py``, ``reward.py`` and ``observations.py``, which stay the spec and serve
 the oracle and sonar observations and the multi-agent view). ``tests/test_fast_step.py`` checks this step and its
 resets against the reference byte for byte on every registered id.
@@ -75,14 +76,19 @@ def layout_step(
 ) -> LayoutStep:
     """The step of ``layout`` for a model, a reward and ``slots`` observation slots, in arrays of
     ``max_obstacles`` obstacle columns (the layout's own first, marked in the kernel's mask). ``previous``: this
-    env's step of an earlier layout, whose arrays (always of these shapes and types), entry point and, for the
-    same reward, coefficients are taken over and written in place (cheaper than new ones). The state arrays are
-    written by :func:`start_episode` or :func:`load_state`."""
+    env's step of an earlier layout, whose entry point (its argument types are always these) and arrays are taken
+    over and written in place (cheaper than new ones), with its reward coefficients for the same reward. A layout
+    with more obstacles than the arrays hold (a family whose layouts exceed its declared ``n_obstacles``) gets
+    new arrays of its own size. The state arrays are written by :func:`start_episode` or :func:`load_state`."""
     obstacles = layout.obstacles
     k = len(obstacles)
-    if k > max_obstacles:
-        raise ValueError(f"layout {layout.name!r}: {k} obstacles, more than the env's max_obstacles {max_obstacles}")
-    arguments, call = (previous.arguments, previous.call) if previous is not None else _row_arrays(slots, max_obstacles)
+    entry = previous.post_step if previous is not None else None
+    if previous is not None and k > previous.positions.shape[1]:
+        previous = None
+    if previous is None:
+        arguments, call = _row_arrays(slots, max(k, max_obstacles))
+    else:
+        arguments, call = previous.arguments, previous.call
     arena = layout.arena
     perturbations = layout.perturbations
     arguments.target[0] = layout.target
@@ -131,7 +137,7 @@ def layout_step(
         substeps=layout.substeps,
         range_noise_std=perturbations.range_noise_std,
         bearing_noise_std=perturbations.bearing_noise_std,
-        post_step=previous.post_step if previous is not None else direct_entry(exact_post_step_row(), call),
+        post_step=entry if entry is not None else direct_entry(exact_post_step_row(), call),
         arguments=arguments,
         call=call,
         vehicle=arguments.vehicle,

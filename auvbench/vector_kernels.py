@@ -72,8 +72,9 @@ def clip(value: float) -> float:
 
 
 class StepArrays(NamedTuple):
-    """:func:`post_step`'s arguments by name, in its order (built by keyword, passed as ``post_step(*arrays)``;
-    ``tests/test_vector_env.py`` checks the fields against the signature). N sub-envs, K obstacle slots."""
+    """:func:`post_step`'s arguments by name, in its order (the batched env builds it by keyword and passes it as
+    ``post_step(*arrays)``; the single env's holds the views of :func:`row_arrays`; ``tests/test_vector_env.py``
+    checks the fields against the signature). N sub-envs, K obstacle slots."""
 
     rows: np.ndarray  # indices of the sub-envs to update
     vehicle: np.ndarray  # (N, 7) state after the step
@@ -89,7 +90,7 @@ class StepArrays(NamedTuple):
     spans: np.ndarray  # (N, 2) arena extents, m
     scale: np.ndarray  # (N,) slot distance scale: sensor range (et) or arena diagonal (oracle), m
     sensor_range: np.ndarray  # (N,) rho_max, m
-    noise: np.ndarray  # (N, K, 2) range and bearing noise already scaled by their std (zero if none)
+    noise: np.ndarray  # (N, K, 2) range and bearing noise already scaled by their std (not read if none)
     range_noisy: np.ndarray  # (N,) range noise on
     bearing_noisy: np.ndarray  # (N,) bearing noise on
     coefficients: np.ndarray  # reward.COEFFICIENT_NAMES: k_t, k_o1, eff. k_o2, unsafe, collision, oob, success, k_p
@@ -268,14 +269,14 @@ def post_step(
 # call, a sixth of a single env's step. The single env keeps its arrays in the buffers below and calls
 # post_step_row, which unboxes 6 and divides the buffers into post_step's arrays inside the compiled code.
 
-_ROW_FLOATS = 7 + 2 + 1 + 4 + 1 + 2 + 1 + 1 + len(COEFFICIENT_NAMES) + 1 + len(TERM_NAMES) + 1  # besides 11 per slot
-_ROW_BOOLS = 2 + 4  # besides 3 per slot
+_ROW_FLOATS = 7 + 2 + 1 + 4 + 1 + 2 + 1 + 1 + len(COEFFICIENT_NAMES) + 1 + len(TERM_NAMES) + 1  # and 11 per column
+_ROW_BOOLS = 2 + 4  # and 3 per obstacle column
 
 
-def row_buffer_sizes(slots: int) -> tuple[int, int]:
-    """The lengths of the float64 and the bool buffer that :func:`row_arrays` divides, for ``slots`` obstacle
-    slots."""
-    return _ROW_FLOATS + 11 * slots, _ROW_BOOLS + 3 * slots
+def row_buffer_sizes(columns: int) -> tuple[int, int]:
+    """The lengths of the float64 and the bool buffer that :func:`row_arrays` divides, for ``columns`` obstacle
+    columns (K)."""
+    return _ROW_FLOATS + 11 * columns, _ROW_BOOLS + 3 * columns
 
 
 def row_arrays(

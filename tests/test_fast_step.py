@@ -198,3 +198,49 @@ def test_the_single_env_kernel_buffers_are_divided_into_post_steps_arrays_withou
                 start = (value.__array_interface__["data"][0] - base) // buffer.itemsize
                 covered[start : start + value.size] += 1
         assert (covered == 1).all(), covered
+
+
+def test_a_reward_config_replaced_on_the_same_layout_is_paid_from_the_next_reset():
+    """A fixed layout keeps its step arrays across resets, but not the coefficients of a reward replaced since."""
+    import dataclasses
+
+    from auvbench.reward import reward_terms
+
+    env = AUVEnv("MultiObstacle-v0")
+    env.reset(seed=1)
+    env.reward_config = dataclasses.replace(env.reward_config, k_t=7.0)
+    env.reset(seed=1)
+    _, _, _, _, info = env.step(np.array([0.3], dtype=np.float32))
+    assert info["reward_terms"] == reward_terms(env.reward_config, env.world)
+
+
+def test_layouts_beyond_the_familys_declared_obstacle_count_get_arrays_of_their_size():
+    """A family of the user's own whose layouts hold more obstacles than its ``n_obstacles`` declares: the fused
+    step grows its arrays and still equals the reference."""
+    import dataclasses
+
+    from auvbench.scenarios import ScenarioSpec
+    from auvbench.scenarios.random_layouts import RandomLayoutConfig
+    from auvbench.scenarios.spec import Obstacle
+
+    @dataclasses.dataclass(frozen=True)
+    class GrowingFamily(Scenario):
+        def layout(self, seed: int) -> ScenarioSpec:
+            obstacles = tuple(Obstacle((20.0 + 10 * j, 3.0), 1.0) for j in range(1 + seed % 5))
+            return ScenarioSpec(name="growing", obstacles=obstacles)
+
+    declared = RandomLayoutConfig(n_obstacles=(1, 3))
+    scenario = GrowingFamily("Growing", 0, "more obstacles than declared", random=declared)
+    fast, reference = AUVEnv(scenario), AUVEnv(scenario)
+    reference._fast_constants = lambda: None
+    reference._fast = None
+    action = np.array([0.2], dtype=np.float32)
+    for seed in (0, 4, 1, 3):
+        a, b = fast.reset(seed=seed), reference.reset(seed=seed)
+        assert a[0].tobytes() == b[0].tobytes() and fast.world.events == reference.world.events, seed
+        assert_same_info(a[1], b[1], f"reset {seed}")
+        for t in range(5):
+            a, b = fast.step(action), reference.step(action)
+            assert a[0].tobytes() == b[0].tobytes() and a[1:4] == b[1:4], (seed, t)
+            assert_same_info(a[4], b[4], f"seed {seed} step {t}")
+    assert fast._fast.positions.shape[1] == 5
