@@ -32,6 +32,7 @@ from auvbench.vector_kernels import StepArrays, row_arrays, row_buffer_sizes
 from auvbench.world import END_TOLERANCE, StepEvents, World
 
 _STATE = Struct("7d")  # a VehicleState written into the kernel's (1, 7) array in one call
+_new_tuple = tuple.__new__
 
 
 class LayoutStep(NamedTuple):
@@ -286,7 +287,8 @@ def fused_step(
     # World.step: actuator perturbations, dynamics (VehicleModel.step through the bound kernel), obstacle motion.
     command = command_rad if c.plain_rudder else world.applied_rudder_command(command_rad)
     current_x, current_y = world.current_velocity
-    vehicle = world.vehicle = VehicleState._make(c.kernel(*world.vehicle, command, current_x, current_y))
+    # tuple.__new__ is VehicleState._make without its length check (the kernel returns the 7 fields): 0.1 µs less.
+    vehicle = world.vehicle = _new_tuple(VehicleState, c.kernel(*world.vehicle, command, current_x, current_y))
     _STATE.pack_into(c.vehicle, 0, *vehicle)
     if c.moving:
         _move_obstacles(world, c.motions, c.moving, c.dt)

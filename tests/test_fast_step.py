@@ -80,6 +80,8 @@ def _assert_same_episodes(
         assert_same_info(out_fast[4], out_reference[4], context)
         assert fast.unwrapped.world.events == reference.unwrapped.world.events, context
         assert fast.unwrapped.world.min_distances == reference.unwrapped.world.min_distances, context
+        vehicles = fast.unwrapped.world.vehicle, reference.unwrapped.world.vehicle
+        assert type(vehicles[0]) is type(vehicles[1]) and vehicles[0] == vehicles[1], context
         info, world = out_fast[4], fast.unwrapped.world
         for flag in ("collision", "out_of_bounds", "is_success"):
             reached[flag] += bool(info[flag])
