@@ -160,8 +160,7 @@ class AUVEnv(gym.Env):
         self.action_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
         self.world = World(self.layout, self.model)
         self._fast = self._fast_constants()
-        if self._fast is not None:
-            load_state(self._fast, self.world)
+        self._load_world_into_step()
         self.layout_seed = 0
         self.trail: list[tuple[float, float]] = []
         self._renderer: Any = None
@@ -249,6 +248,10 @@ class AUVEnv(gym.Env):
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self._fast = self._fast_constants()
+        self._load_world_into_step()
+
+    def _load_world_into_step(self) -> None:
+        """The world's state, at any point of an episode, into the fused step's arrays (a new or unpickled env)."""
         if self._fast is not None:
             load_state(self._fast, self.world)
 
