@@ -38,8 +38,7 @@ from auvbench.dynamics import state as state_module
 from auvbench.dynamics.state import wrap_angle_array
 
 ENV_SWITCH = "AUVBENCH_NUMBA"  # "0" disables numba
-# the loops of auvbench.vector_kernels
-KERNELS = ("post_step", "post_step_row", "move_obstacles", "put_barrier_layouts", "sensor_noise")
+KERNELS = ("post_step", "move_obstacles", "put_barrier_layouts", "sensor_noise")  # the loops of auvbench.vector_kernels
 _THREADED = ("post_step", "move_obstacles", "sensor_noise")  # compiled with parallel=True for num_threads > 1
 
 # The hot-path functions of each model module, callees first.
@@ -264,7 +263,7 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
         return {name: getattr(vector_kernels, name) for name in KERNELS}
     import numba
 
-    names = (*vector_kernels.EQUATIONS, "clip", "row_arrays", *KERNELS)
+    names = (*vector_kernels.EQUATIONS, "clip", *KERNELS)
     # numba validates a cached function by its own source file only; the loops call equations and read constants
     # of other modules, so every clone is named by a digest of those modules' sources: an edit to any of them
     # compiles afresh.
@@ -311,10 +310,10 @@ _ENTRIES: dict[tuple, Callable[..., Any]] = {}
 
 def direct_entry(function: Callable[..., Any], arguments: tuple) -> Callable[..., Any]:
     """``function`` compiled for the types of ``arguments`` and called without numba's per-call type dispatch
-    (its compiled entry point: about 1 µs less a call for the 30 arguments of ``post_step``; the single env
-    calls ``post_step_row`` this way, with 6), or ``function`` itself if it is not compiled. Only for arguments of
-    exactly these types (dtype, dimensions, C order): the caller keeps the arrays it passes and writes into them.
-    Cached by those types (numba's typeof costs about 25 µs for 30 arguments)."""
+    (its compiled entry point: about 1 µs less a call for the 30 arguments of ``post_step``), or ``function``
+    itself if it is not compiled. Only for arguments of exactly these types (dtype, dimensions, C order): the
+    caller keeps the arrays it passes and writes into them. Cached by those types (numba's typeof costs about
+    25 µs for 30 arguments)."""
     if not hasattr(function, "overloads"):
         return function
     key = (id(function), *((a.dtype.str, a.ndim, a.flags.c_contiguous) if isinstance(a, np.ndarray) else type(a)

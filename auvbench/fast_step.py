@@ -3,8 +3,7 @@ env on a batch of one (docs/speed.md: a step as cheap as Pendulum's).
 
 :func:`fused_step` advances the vehicle with the model's bound kernel (``World.step``'s actuator and dynamics
 part) and the scripted obstacles, then runs :func:`auvbench.vector_kernels.post_step` on the one row of
-:class:`LayoutStep` (through ``post_step_row``, which takes its arrays as two buffers, of floats and of flags, and
-the observation row) for the events, reward terms and event-triggered observation (SPEC §2-§4, Eq. 1-16), and
+:class:`LayoutStep` for the events, reward terms and event-triggered observation (SPEC §2-§4, Eq. 1-16), and
 builds ``AUVEnv.step``'s info from its arrays. :func:`start_episode` runs the same kernel at a reset, for the
 reset's events and first observation. The batched env runs the same kernel over its rows, so the step's events,
 reward and observation are written once
@@ -26,9 +25,9 @@ import numpy as np
 
 from auvbench.accel import bound_kernel, direct_entry, vector_kernel_functions
 from auvbench.dynamics import VehicleModel, VehicleState
-from auvbench.reward import TERM_NAMES, RewardConfig, coefficient_vector, total_reward
+from auvbench.reward import COEFFICIENT_NAMES, TERM_NAMES, RewardConfig, coefficient_vector, total_reward
 from auvbench.scenarios import Motion, ScenarioSpec
-from auvbench.vector_kernels import StepArrays, row_arrays, row_buffer_sizes
+from auvbench.vector_kernels import StepArrays
 from auvbench.world import END_TOLERANCE, StepEvents, World
 
 _STATE = Struct("7d")  # a VehicleState written into the kernel's (1, 7) array in one call
@@ -49,9 +48,8 @@ class LayoutStep(NamedTuple):
     substeps: int  # RK4 substeps of a control step
     range_noise_std: float  # m, on the measured distance (observation only)
     bearing_noise_std: float  # rad, on the measured bearing (observation only)
-    post_step: Callable[..., None]  # auvbench.vector_kernels.post_step_row for call (accel.direct_entry)
-    arguments: StepArrays  # post_step's, views into the buffers of call
-    call: tuple  # post_step_row's arguments: the buffers, rows, charge_once, oracle
+    post_step: Callable[..., None]  # auvbench.vector_kernels.post_step for these arguments (accel.direct_entry)
+    arguments: StepArrays  # post_step's, allocated once per env (layout_step's previous) and written per layout
     vehicle: np.ndarray  # (1, 7) in
     positions: np.ndarray  # (1, K, 2) in, K >= k: the env's max_obstacles columns
     by_count: dict[int, tuple]  # per obstacle count k: the views below and position_struct (kept across layouts)
@@ -86,10 +84,7 @@ def layout_step(
     entry = previous.post_step if previous is not None else None
     if previous is not None and k > previous.positions.shape[1]:
         previous = None
-    if previous is None:
-        arguments, call = _row_arrays(slots, max(k, max_obstacles))
-    else:
-        arguments, call = previous.arguments, previous.call
+    arguments = _row_arrays(slots, max(k, max_obstacles)) if previous is None else previous.arguments
     arena = layout.arena
     perturbations = layout.perturbations
     arguments.target[0] = layout.target
@@ -122,9 +117,7 @@ def layout_step(
     np.add(radius, layout.unsafe_margin, out=arguments.unsafe_radius)
     if previous is None or previous.reward is not reward:
         arguments.coefficients[:] = coefficient_vector(reward)
-        charge_once = reward.unsafe_penalty_mode == "once"
-        arguments = arguments._replace(charge_once=charge_once)
-        call = (*call[:4], charge_once, call[5])
+        arguments = arguments._replace(charge_once=reward.unsafe_penalty_mode == "once")
     motions = [None if o.motion is None else _motion_constants(o.motion) for o in obstacles]
     same_timing = previous is not None and previous.dt == layout.dt and previous.substeps == layout.substeps
     return LayoutStep(
@@ -138,9 +131,8 @@ def layout_step(
         substeps=layout.substeps,
         range_noise_std=perturbations.range_noise_std,
         bearing_noise_std=perturbations.bearing_noise_std,
-        post_step=entry if entry is not None else direct_entry(exact_post_step_row(), call),
+        post_step=entry if entry is not None else direct_entry(exact_post_step(), arguments),
         arguments=arguments,
-        call=call,
         vehicle=arguments.vehicle,
         positions=arguments.positions,
         by_count=by_count,
@@ -164,23 +156,47 @@ def _doubles(n: int) -> Struct:
     return Struct(f"{n}d")
 
 
-def _row_arrays(slots: int, max_obstacles: int) -> tuple[StepArrays, tuple]:
-    """The kernel's buffers for a batch of one with ``max_obstacles`` obstacle columns: :class:`StepArrays` of
-    views into them (written from Python) and :func:`auvbench.vector_kernels.post_step_row`'s arguments (the
-    compiled call, whose ``charge_once`` :func:`layout_step` sets per reward)."""
-    n_floats, n_bools = row_buffer_sizes(max_obstacles)
-    floats, bools = np.zeros(n_floats), np.zeros(n_bools, dtype=bool)
-    observations = np.zeros((1, 4 + 2 * slots), dtype=np.float32)
-    call = (floats, bools, observations, np.zeros(1, dtype=np.int64), False, False)  # et: not the oracle
-    arguments = StepArrays(*row_arrays(*call))
-    arguments.radius.fill(1.0)  # the padded columns' (never read)
-    return arguments, call
+def _row_arrays(slots: int, max_obstacles: int) -> StepArrays:
+    """:class:`StepArrays` for a batch of one with ``max_obstacles`` obstacle columns (the reward coefficients and
+    ``charge_once`` are set by :func:`layout_step`)."""
+    k = max_obstacles
+    return StepArrays(
+        rows=np.zeros(1, dtype=np.int64),
+        vehicle=np.zeros((1, 7)),
+        positions=np.zeros((1, k, 2)),
+        mask=np.zeros((1, k), dtype=bool),
+        radius=np.ones((1, k)),  # the padded columns' (never read)
+        collision_radius=np.zeros((1, k)),
+        unsafe_radius=np.zeros((1, k)),
+        target=np.zeros((1, 2)),
+        target_radius=np.zeros(1),
+        arena=np.zeros((1, 4)),
+        target_scale=np.zeros(1),
+        spans=np.zeros((1, 2)),
+        scale=np.zeros(1),
+        sensor_range=np.zeros(1),
+        noise=np.zeros((1, k, 2)),
+        range_noisy=np.zeros(1, dtype=bool),
+        bearing_noisy=np.zeros(1, dtype=bool),
+        coefficients=np.zeros(len(COEFFICIENT_NAMES)),
+        charge_once=False,
+        oracle=False,
+        in_unsafe=np.zeros((1, k), dtype=bool),
+        target_distance=np.zeros(1),
+        min_distances=np.zeros((1, k)),
+        distances=np.zeros((1, k)),
+        detected=np.zeros((1, k), dtype=bool),
+        flags=np.zeros((1, 4), dtype=bool),
+        terms=np.zeros((len(TERM_NAMES), 1)),
+        rewards=np.zeros(1),  # Eq. 16 is summed from the terms, as reward.total_reward does
+        observations=np.zeros((1, 4 + 2 * slots), dtype=np.float32),
+        keys=np.empty((1, k, 2)),
+    )
 
 
-def exact_post_step_row() -> Callable[..., None]:
-    """The single env's call of the step kernel (``post_step_row``) compiled with CPython's hypot
-    (:func:`auvbench.accel.vector_kernel_functions`)."""
-    return vector_kernel_functions(exact=True)["post_step_row"]
+def exact_post_step() -> Callable[..., None]:
+    """The step kernel compiled with CPython's hypot (:func:`auvbench.accel.vector_kernel_functions`)."""
+    return vector_kernel_functions(exact=True)["post_step"]
 
 
 def _write_positions(step: LayoutStep, world: World) -> None:
@@ -207,7 +223,7 @@ def start_episode(step: LayoutStep, world: World, rng: np.random.Generator) -> n
     step.min_distances[:] = np.inf  # the kernel's running minimum then starts at the reset's distances
     if step.range_noise_std or step.bearing_noise_std:
         _draw_noise(step, rng)
-    step.post_step(*step.call)  # its reward terms are not paid: an episode's first step pays the first
+    step.post_step(*step.arguments)  # its reward terms are not paid: an episode's first step pays the first
     _record_events(world, step, None)
     return step.observation.copy()
 
@@ -300,7 +316,7 @@ def fused_step(
         _draw_noise(c, rng)
     # Events (World._events), reward terms (reward.reward_terms) and the observation, in the shared kernel.
     previous_target_distance = world.events.target_distance
-    c.post_step(*c.call)
+    c.post_step(*c.arguments)
     events = _record_events(world, c, previous_target_distance)
     distances, unsafe, collision, success = events.distances, events.unsafe, events.collision, events.success
     out_of_bounds = events.out_of_bounds

@@ -33,14 +33,7 @@ from auvbench.perception import (  # noqa: F401 - TWO_PI: wrap_angle's global
     triggered_distance,
     wrap_angle,
 )
-from auvbench.reward import (
-    COEFFICIENT_NAMES,
-    TERM_NAMES,
-    obstacle_gain,
-    obstacle_reward,
-    progress_reward,
-    target_reward,
-)
+from auvbench.reward import obstacle_gain, obstacle_reward, progress_reward, target_reward
 
 prange = range
 """The loops over sub-envs of :func:`post_step`, :func:`move_obstacles` and :func:`remus100_substep`: ``range`` as
@@ -72,9 +65,8 @@ def clip(value: float) -> float:
 
 
 class StepArrays(NamedTuple):
-    """:func:`post_step`'s arguments by name, in its order (the batched env builds it by keyword and passes it as
-    ``post_step(*arrays)``; the single env's holds the views of :func:`row_arrays`; ``tests/test_vector_env.py``
-    checks the fields against the signature). N sub-envs, K obstacle slots."""
+    """:func:`post_step`'s arguments by name, in its order (built by keyword, passed as ``post_step(*arrays)``;
+    ``tests/test_vector_env.py`` checks the fields against the signature). N sub-envs, K obstacle slots."""
 
     rows: np.ndarray  # indices of the sub-envs to update
     vehicle: np.ndarray  # (N, 7) state after the step
@@ -262,103 +254,6 @@ def post_step(
                 observations[i, 4 + 2 * s] = clip(keys[i, best, 0])
                 observations[i, 5 + 2 * s] = clip(keys[i, best, 1])
                 keys[i, best, 0] = np.inf
-
-
-# The single env's call: post_step on one sub-env whose arrays are views into two buffers --------------------------
-# numba unboxes each array argument of a call from Python (about 85 ns an array): post_step's 30 cost about 2.5 µs a
-# call, a sixth of a single env's step. The single env keeps its arrays in the buffers below and calls
-# post_step_row, which unboxes 6 and divides the buffers into post_step's arrays inside the compiled code.
-
-_ROW_FLOATS = 7 + 2 + 1 + 4 + 1 + 2 + 1 + 1 + len(COEFFICIENT_NAMES) + 1 + len(TERM_NAMES) + 1  # and 11 per column
-_ROW_BOOLS = 2 + 4  # and 3 per obstacle column
-
-
-def row_buffer_sizes(columns: int) -> tuple[int, int]:
-    """The lengths of the float64 and the bool buffer that :func:`row_arrays` divides, for ``columns`` obstacle
-    columns (K)."""
-    return _ROW_FLOATS + 11 * columns, _ROW_BOOLS + 3 * columns
-
-
-def row_arrays(
-    floats: np.ndarray,  # (row_buffer_sizes(K)[0],) float64
-    bools: np.ndarray,  # (row_buffer_sizes(K)[1],) bool
-    observations: np.ndarray,  # (1, 4 + 2 observation slots) float32
-    rows: np.ndarray,  # (1,) int64 zero
-    charge_once: bool,
-    oracle: bool,
-) -> tuple:
-    """:func:`post_step`'s arguments for one sub-env of K obstacle slots, in :class:`StepArrays`' order, the arrays
-    views into ``floats`` and ``bools`` (plain slicing, so that numba compiles it and Python runs it alike: the
-    single env writes into the views this returns as Python, the compiled :func:`post_step_row` reads the same
-    memory through its own)."""
-    k = (floats.shape[0] - _ROW_FLOATS) // 11
-    n_coefficients = len(COEFFICIENT_NAMES)
-    n_terms = len(TERM_NAMES)
-    f = 0
-    vehicle = floats[f : f + 7].reshape((1, 7))
-    f += 7
-    positions = floats[f : f + 2 * k].reshape((1, k, 2))
-    f += 2 * k
-    radius = floats[f : f + k].reshape((1, k))
-    f += k
-    collision_radius = floats[f : f + k].reshape((1, k))
-    f += k
-    unsafe_radius = floats[f : f + k].reshape((1, k))
-    f += k
-    target = floats[f : f + 2].reshape((1, 2))
-    f += 2
-    target_radius = floats[f : f + 1]
-    f += 1
-    arena = floats[f : f + 4].reshape((1, 4))
-    f += 4
-    target_scale = floats[f : f + 1]
-    f += 1
-    spans = floats[f : f + 2].reshape((1, 2))
-    f += 2
-    scale = floats[f : f + 1]
-    f += 1
-    sensor_range = floats[f : f + 1]
-    f += 1
-    noise = floats[f : f + 2 * k].reshape((1, k, 2))
-    f += 2 * k
-    coefficients = floats[f : f + n_coefficients]
-    f += n_coefficients
-    target_distance = floats[f : f + 1]
-    f += 1
-    min_distances = floats[f : f + k].reshape((1, k))
-    f += k
-    distances = floats[f : f + k].reshape((1, k))
-    f += k
-    terms = floats[f : f + n_terms].reshape((n_terms, 1))
-    f += n_terms
-    rewards = floats[f : f + 1]
-    f += 1
-    keys = floats[f : f + 2 * k].reshape((1, k, 2))
-    b = 0
-    mask = bools[b : b + k].reshape((1, k))
-    b += k
-    range_noisy = bools[b : b + 1]
-    b += 1
-    bearing_noisy = bools[b : b + 1]
-    b += 1
-    in_unsafe = bools[b : b + k].reshape((1, k))
-    b += k
-    detected = bools[b : b + k].reshape((1, k))
-    b += k
-    flags = bools[b : b + 4].reshape((1, 4))
-    return (
-        rows, vehicle, positions, mask, radius, collision_radius, unsafe_radius, target, target_radius, arena,
-        target_scale, spans, scale, sensor_range, noise, range_noisy, bearing_noisy, coefficients, charge_once,
-        oracle, in_unsafe, target_distance, min_distances, distances, detected, flags, terms, rewards, observations,
-        keys,
-    )  # fmt: skip
-
-
-def post_step_row(
-    floats: np.ndarray, bools: np.ndarray, observations: np.ndarray, rows: np.ndarray, charge_once: bool, oracle: bool
-) -> None:
-    """:func:`post_step` on the arrays of :func:`row_arrays` (the single env's step and reset)."""
-    post_step(*row_arrays(floats, bools, observations, rows, charge_once, oracle))
 
 
 def move_obstacles(

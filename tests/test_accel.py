@@ -80,9 +80,7 @@ def test_a_missing_numba_gives_one_warning_and_the_plain_python_loops(monkeypatc
             kernels = accel.vector_kernel_functions()
         messages = [str(w.message) for w in caught if issubclass(w.category, RuntimeWarning)]
         assert len(messages) == 1 and messages[0].startswith("numba cannot be imported: auvbench runs its pure-Python")
-        assert set(accel.KERNELS) == {
-            "post_step", "post_step_row", "move_obstacles", "put_barrier_layouts", "sensor_noise"
-        }  # fmt: skip
+        assert set(accel.KERNELS) == {"post_step", "move_obstacles", "put_barrier_layouts", "sensor_noise"}
         assert kernels == {name: getattr(vector_kernels, name) for name in accel.KERNELS}
     finally:
         accel._warn_numba_missing.cache_clear()

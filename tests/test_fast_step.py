@@ -175,33 +175,6 @@ def test_a_new_layout_takes_the_reward_config_the_env_holds_then():
     assert info["reward_terms"] == reward_terms(env.reward_config, env.world)
 
 
-def test_the_single_env_kernel_buffers_are_divided_into_post_steps_arrays_without_overlap():
-    """``vector_kernels.row_arrays`` gives ``post_step``'s arguments in ``StepArrays``' order with their shapes for
-    one sub-env, as views that cover the two buffers of ``row_buffer_sizes`` exactly once each."""
-    from auvbench.vector_kernels import StepArrays, row_arrays, row_buffer_sizes
-
-    k, slots = 5, 3
-    n_floats, n_bools = row_buffer_sizes(k)
-    floats, bools = np.zeros(n_floats), np.zeros(n_bools, dtype=bool)
-    observations = np.zeros((1, 4 + 2 * slots), dtype=np.float32)
-    arrays = StepArrays(*row_arrays(floats, bools, observations, np.zeros(1, dtype=np.int64), True, False))
-    assert arrays.charge_once is True and arrays.oracle is False and arrays.observations is observations
-    shapes = {
-        "vehicle": (1, 7), "positions": (1, k, 2), "noise": (1, k, 2), "keys": (1, k, 2), "terms": (7, 1),
-        "coefficients": (8,), "mask": (1, k), "flags": (1, 4), "target_radius": (1,), "arena": (1, 4),
-    }  # fmt: skip
-    for name, shape in shapes.items():
-        assert getattr(arrays, name).shape == shape, name
-    for buffer in (floats, bools):
-        covered = np.zeros(len(buffer), dtype=int)
-        base = buffer.__array_interface__["data"][0]
-        for value in arrays:
-            if isinstance(value, np.ndarray) and np.shares_memory(value, buffer):
-                start = (value.__array_interface__["data"][0] - base) // buffer.itemsize
-                covered[start : start + value.size] += 1
-        assert (covered == 1).all(), covered
-
-
 def test_a_reward_config_replaced_on_the_same_layout_is_paid_from_the_next_reset():
     """A fixed layout keeps its step arrays across resets, but not the coefficients of a reward replaced since."""
     import dataclasses
