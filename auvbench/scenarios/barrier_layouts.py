@@ -418,7 +418,8 @@ def draw_arrays(
 
 
 class _CompiledLayoutBatch(dict):
-    """``{parallel: compiled layout_batch}``, filled on first use (auvbench.accel imports this module)."""
+    """``{parallel: compiled layout_batch}``, filled on first use: ``import auvbench`` does not import
+    :mod:`auvbench.accel` (nor numba), and a reset then pays no import statement."""
 
     def __missing__(self, parallel: bool) -> Callable[..., None]:
         from auvbench.accel import compiled_layout_batch  # numba, where it is there, compiles the same function
