@@ -249,9 +249,9 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
     same functions run as plain Python without numba (one definition either way; plain Python is far slower).
 
     ``exact``: distances with CPython's ``hypot`` (:mod:`auvbench.exact_hypot`), so the compiled loops return the
-    plain-Python floats bit for bit (the single env); otherwise with GNU libc's (:func:`~auvbench.exact_hypot.
-    glibc_hypot`, inlined: about 10 ns a call faster), which differs from CPython's in the last bit of about 0.6%
-    of distances (the batched env, whose vectorised dynamics differ from the scalar kernel by about 1e-14 anyway).
+    plain-Python floats bit for bit (the single env); otherwise with the C library's, about 10 ns a call faster
+    and different in the last bit of about 0.6% of distances (the batched env, whose vectorised dynamics differ
+    from the scalar kernel by about 1e-14 anyway).
 
     ``parallel``: ``post_step`` and ``move_obstacles`` compiled with ``parallel=True``, their loops over sub-envs
     on numba's threads (``AUVVectorEnv(num_threads=...)``); each sub-env is computed alone, so the floats are the
@@ -271,7 +271,8 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
     sources = "".join(inspect.getsource(module) for module in modules)
     digest = hashlib.sha1(sources.encode()).hexdigest()[:12] + ("_exact" if exact else "")
     module_globals, suffix = _clone_globals(vector_kernels, parallel)
-    module_globals["hypot"] = _compiled_hypot(digest) if exact else _compiled_glibc_hypot(digest)
+    if exact:
+        module_globals["hypot"] = _compiled_hypot(digest)
     for name in names:
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}{suffix}")
         module_globals[name] = numba.njit(cache=True, parallel=parallel and name in _THREADED)(clone)
@@ -302,20 +303,6 @@ def _compiled_hypot(digest: str) -> Callable[[float, float], float]:
     compiled = numba.njit(cache=True)(_clone(exact_hypot.cpython_hypot, module_globals, f"cpython_hypot_{digest}"))
     module_globals["cpython_hypot"] = compiled  # its subnormal branch calls itself
     return compiled
-
-
-def _compiled_glibc_hypot(digest: str) -> Callable[[float, float], float]:
-    """:func:`auvbench.exact_hypot.glibc_hypot` compiled by numba, inlined where it is called (its kernel and
-    edge cases too): GNU libc's floats without a call into the C library."""
-    import numba
-
-    from auvbench import exact_hypot
-
-    module_globals = dict(vars(exact_hypot))
-    for name in ("glibc_kernel", "_glibc_hypot_edges"):
-        function = getattr(exact_hypot, name)
-        module_globals[name] = numba.njit(inline="always")(_clone(function, module_globals, f"{name}_{digest}"))
-    return numba.njit(inline="always")(_clone(exact_hypot.glibc_hypot, module_globals, f"glibc_hypot_{digest}"))
 
 
 _ENTRIES: dict[tuple, Callable[..., Any]] = {}

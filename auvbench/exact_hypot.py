@@ -10,15 +10,7 @@ huge, zero, infinite and NaN ones included.
 The loops of :mod:`auvbench.vector_kernels` call :data:`hypot`: ``math.hypot`` itself when they run as plain
 Python, the compiled :func:`cpython_hypot` when numba compiles them for the single env
 (:func:`auvbench.accel.vector_kernel_functions` with ``exact=True``), so its compiled step gives exactly the
-plain-Python floats; the batched env's compilation calls :func:`glibc_hypot`.
-
-:func:`glibc_hypot` is the C library's ``hypot`` as GNU libc 2.35 and later compute it on x86-64 (``__hypot`` in
-``sysdeps/ieee754/dbl-64/e_hypot.c``, generic build without FMA: one square root corrected by Borges' error term,
-with scaling for huge and tiny inputs), written out so that numba inlines it: its common case (both inputs
-finite, neither huge nor tiny) takes no branch, about 4 ns a call in a compiled loop against about 14 ns for the
-call into the C library. It gives the floats the batched env's kernel got from that library on the machines
-where every committed result was computed, now on any platform; ``tests/test_exact_hypot.py`` checks it against
-the C library bit for bit where that is GNU libc 2.35 or later on x86-64.
+plain-Python floats; the batched env's compilation keeps the C library's ``hypot``.
 """
 
 from __future__ import annotations
@@ -84,55 +76,4 @@ def cpython_hypot(x: float, y: float) -> float:
     return h / scale
 
 
-_GLIBC_SCALE = 2.0**-600  # e_hypot.c's SCALE, LARGE_VAL, TINY_VAL and EPS
-_GLIBC_LARGE = 2.0**511
-_GLIBC_TINY = 2.0**-459
-_GLIBC_EPS = 2.0**-54
-
-
-def glibc_kernel(ax: float, ay: float) -> float:
-    """e_hypot.c's ``kernel`` for ``ax >= ay >= 0`` whose squares neither overflow nor underflow: ``h =
-    sqrt(ax^2 + ay^2)`` less Borges' correction ``(t1 + t2) / 2h``, whose two forms (for ``h <= 2 ay`` and
-    otherwise) are both computed and one selected, so that the compiled code takes no branch (the same floats)."""
-    h = math.sqrt(ax * ax + ay * ay)
-    delta_y = h - ay
-    near_correction = ax * (2.0 * delta_y - ax) + (delta_y - 2.0 * (ax - ay)) * delta_y
-    delta_x = h - ax
-    far_correction = 2.0 * delta_x * (ax - 2.0 * ay) + ((4.0 * delta_x - ay) * ay + delta_x * delta_x)
-    return h - (near_correction if h <= 2.0 * ay else far_correction) / (2.0 * h)
-
-
-def glibc_hypot(x: float, y: float) -> float:
-    """``sqrt(x^2 + y^2)`` with the floats of GNU libc's ``hypot(x, y)`` (2.35 and later, x86-64)."""
-    abs_x = abs(x)
-    abs_y = abs(y)
-    larger = abs_x if abs_x >= abs_y else abs_y  # a NaN input fails one of the three tests below
-    smaller = abs_y if abs_x >= abs_y else abs_x
-    if larger <= _GLIBC_LARGE and smaller >= _GLIBC_TINY and smaller > larger * _GLIBC_EPS:
-        return glibc_kernel(larger, smaller)
-    return _glibc_hypot_edges(x, y)
-
-
-def _glibc_hypot_edges(x: float, y: float) -> float:
-    """``__hypot`` outside its common case: infinite or NaN inputs, huge or tiny ones (scaled by 2^-600 or
-    2^600 around the kernel), and a smaller input below 2^-54 of the larger (their sum)."""
-    if math.isinf(x) or math.isinf(y):
-        return math.inf
-    if x != x or y != y:
-        return x + y
-    x = abs(x)
-    y = abs(y)
-    ax = y if x < y else x
-    ay = x if x < y else y
-    if ax > _GLIBC_LARGE:
-        if ay <= ax * _GLIBC_EPS:
-            return ax + ay
-        return glibc_kernel(ax * _GLIBC_SCALE, ay * _GLIBC_SCALE) / _GLIBC_SCALE
-    if ay < _GLIBC_TINY:
-        if ax >= ay / _GLIBC_EPS:
-            return ax + ay
-        return glibc_kernel(ax / _GLIBC_SCALE, ay / _GLIBC_SCALE) * _GLIBC_SCALE
-    return ax + ay  # ay <= ax * EPS
-
-
-__all__ = ["cpython_hypot", "exact_product", "glibc_hypot", "glibc_kernel", "hypot", "split"]
+__all__ = ["cpython_hypot", "exact_product", "hypot", "split"]
