@@ -60,7 +60,7 @@ class LayoutStep(NamedTuple):
     min_distances: np.ndarray  # (k,) state
     distances: np.ndarray  # (k,) out
     detected: np.ndarray  # (k,) out
-    flags: np.ndarray  # (4,) out: collision, out of bounds, inside the target circle, entered an unsafe zone
+    flags: np.ndarray  # (5,) out: collision, out of bounds, inside the target circle, entered / inside an unsafe zone
     terms: np.ndarray  # (7,) out, reward.TERM_NAMES
     observation: np.ndarray  # (4 + 2 slots,) float32 out
 
@@ -186,7 +186,7 @@ def _row_arrays(slots: int, max_obstacles: int) -> StepArrays:
         min_distances=np.zeros((1, k)),
         distances=np.zeros((1, k)),
         detected=np.zeros((1, k), dtype=bool),
-        flags=np.zeros((1, 4), dtype=bool),
+        flags=np.zeros((1, 5), dtype=bool),
         terms=np.zeros((len(TERM_NAMES), 1)),
         rewards=np.zeros(1),  # Eq. 16 is summed from the terms, as reward.total_reward does
         observations=np.zeros((1, 4 + 2 * slots), dtype=np.float32),
@@ -231,7 +231,7 @@ def start_episode(step: LayoutStep, world: World, rng: np.random.Generator) -> n
 def _record_events(world: World, step: LayoutStep, previous_target_distance: float | None) -> StepEvents:
     """``world.events`` and ``world.min_distances`` from the kernel's outputs (``World._events``, SPEC §4: the
     approach is zero at reset, where there is no previous target distance). Returns the events."""
-    collision, out_of_bounds, success, entered = step.flags.tolist()
+    collision, out_of_bounds, success, entered, _ = step.flags.tolist()  # inside one: the info reads events.unsafe
     rho_t = step.target_distance.item()
     world.events = events = StepEvents(
         step.distances.tolist(),

@@ -210,7 +210,9 @@ class AUVVectorEnv(VectorEnv):
         self.in_unsafe_zone = np.zeros((n, k), dtype=bool)
         self.target_distance = np.zeros(n)  # rho_t after the last step, m
         self._approach = np.zeros(n)  # rho_t before the last step less after it, m
-        self._flags = np.zeros((n, 4), dtype=bool)  # the kernel's: collision, out of bounds, success, entered unsafe
+        # The kernel's: collision, out of bounds, success, entered an unsafe zone, inside one.
+        self._flags = np.zeros((n, 5), dtype=bool)
+        self._obstacle_count = np.zeros(n, dtype=np.int64)  # of each sub-env's layout (its true mask entries)
         self._make_views()
         self._observations = np.zeros((n, *self.single_observation_space.shape), dtype=np.float32)
         self.min_distances = np.full((n, k), _FAR)
@@ -361,6 +363,7 @@ class AUVVectorEnv(VectorEnv):
         self.steps[indices] = 0
         self._pending[indices] = 0.0
         self._stuck[indices] = np.nan
+        self._obstacle_count[indices] = self._static["mask"][indices].sum(axis=1)
         self.in_unsafe_zone[indices] = False
         self.min_distances[indices] = np.inf  # events and the first observation (into self._observations)
         self._post_step_rows(indices, np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs))
@@ -443,7 +446,7 @@ class AUVVectorEnv(VectorEnv):
             range_on, bearing_on = s["range_std"] > 0.0, s["bearing_std"] > 0.0
             noisy = rows[range_on[rows] | bearing_on[rows]]
             if noisy.size:
-                self._sensor_noise(noisy, s["mask"][noisy].sum(axis=1), out=noise)
+                self._sensor_noise(noisy, self._obstacle_count[noisy], out=noise)
         oracle = isinstance(self.observation_type, OracleObservation)
         arguments = StepArrays(
             rows=rows,
@@ -577,7 +580,7 @@ class AUVVectorEnv(VectorEnv):
             "is_success": self.success & ~self.collision,
             "collision": self.collision.copy(),
             "out_of_bounds": self.out_of_bounds.copy(),
-            "unsafe": self.in_unsafe_zone.any(axis=1),
+            "unsafe": self._flags[:, 4].copy(),  # in_unsafe_zone.any(axis=1), from the kernel
             "layout_seed": self.layout_seed.copy(),
             "position": self.vehicle[:, :2].copy(),
             "heading": self.vehicle[:, 2].copy(),
@@ -588,10 +591,11 @@ class AUVVectorEnv(VectorEnv):
         if terms:
             info["reward_terms"] = terms
         if ended.any():  # only the rows that ended (the kernel keeps NaN in padded slots)
+            rows = ended[:, None]
             minima = np.full_like(self.min_distances, np.nan)
             clearance = np.full_like(self.min_distances, np.nan)
-            minima[ended] = self.min_distances[ended]
-            clearance[ended] = minima[ended] - s["radius"][ended]
+            np.copyto(minima, self.min_distances, where=rows)
+            np.subtract(self.min_distances, s["radius"], out=clearance, where=rows)
             info["min_distance"], info["min_clearance"] = minima, clearance
             info["_min_distance"] = info["_min_clearance"] = ended
         return info

@@ -93,7 +93,8 @@ class StepArrays(NamedTuple):
     min_distances: np.ndarray  # (N, K) running minimum, updated (set +inf first to start it)
     distances: np.ndarray  # (N, K) out: centre distances (NaN in padded slots)
     detected: np.ndarray  # (N, K) out: E_d with the true distance (Eq. 5)
-    flags: np.ndarray  # (N, 4) out: collision, out_of_bounds, success (inside the target circle), entered unsafe
+    flags: np.ndarray  # (N, 5) out: collision, out_of_bounds, success (inside the target circle), entered unsafe,
+    # inside an unsafe zone (info's "unsafe")
     terms: np.ndarray  # (7, N) out: reward.TERM_NAMES (target, obstacle, unsafe, collision, ..., progress)
     rewards: np.ndarray  # (N,) out: the sum of the terms (Eq. 16)
     observations: np.ndarray  # (N, 4 + 2 slots) float32 out
@@ -209,6 +210,7 @@ def post_step(
         flags[i, 1] = out_of_bounds
         flags[i, 2] = success
         flags[i, 3] = entered
+        flags[i, 4] = inside
         # Reward (reward.reward_terms): Eq. 11, 13-15 and the progress term, one line each; Eq. 16 sums them.
         desired = desired_heading(x, y, tx, ty)
         r_t = target_reward(k_t, rho_t / target_scale[i], psi, desired)
