@@ -32,6 +32,7 @@ from auvbench.world import END_TOLERANCE, StepEvents, World
 
 _STATE = Struct("7d")  # a VehicleState written into the kernel's (1, 7) array in one call
 _new_tuple = tuple.__new__
+_FLOATS = (0.0,) * 10  # the bound kernel's arguments: the 7 state fields, the command and the current
 
 
 class LayoutStep(NamedTuple):
@@ -123,7 +124,7 @@ def layout_step(
     return LayoutStep(
         reward=reward,
         shared=shared,
-        kernel=previous.kernel if same_timing else bound_kernel(model, layout.dt, layout.substeps),
+        kernel=previous.kernel if same_timing else _dynamics_entry(model, layout.dt, layout.substeps),
         plain_rudder=not perturbations.action_delay and perturbations.rudder_failure is None,
         motions=motions,
         moving=[j for j, motion in enumerate(motions) if motion is not None],
@@ -147,6 +148,12 @@ def layout_step(
         terms=previous.terms if previous is not None else arguments.terms[:, 0],
         observation=previous.observation if previous is not None else arguments.observations[0],
     )
+
+
+def _dynamics_entry(model: VehicleModel, dt: float, substeps: int) -> Callable[..., tuple]:
+    """The model's bound step kernel (:func:`auvbench.accel.bound_kernel`) through its compiled entry point (numba's
+    per-call type dispatch skipped: about 0.1 µs a step), for the 10 floats ``World.step`` passes."""
+    return direct_entry(bound_kernel(model, dt, substeps), _FLOATS)
 
 
 @cache
