@@ -24,6 +24,7 @@ import hashlib
 import inspect
 import math
 import os
+import sys
 import types
 import warnings
 from collections.abc import Callable, Iterator, Sequence
@@ -265,9 +266,9 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
 
     names = (*vector_kernels.EQUATIONS, "clip", *KERNELS)
     # numba validates a cached function by its own source file only; the loops call equations and read constants
-    # of other modules, so every clone is named by a digest of those modules' sources: an edit to any of them
-    # compiles afresh.
-    modules = (vector_kernels, perception, reward, exact_hypot, models)
+    # of other modules and are compiled by this one's recipe (which hypot, what is inlined), so every clone is named
+    # by a digest of those modules' sources: an edit to any of them compiles afresh.
+    modules = (vector_kernels, perception, reward, exact_hypot, models, sys.modules[__name__])  # this one: the recipe
     sources = "".join(inspect.getsource(module) for module in modules)
     digest = hashlib.sha1(sources.encode()).hexdigest()[:12] + ("_exact" if exact else "")
     module_globals, suffix = _clone_globals(vector_kernels, parallel)
@@ -291,7 +292,8 @@ def generator_list(generators: list[np.random.Generator]) -> Sequence[np.random.
 
 
 def _compiled_hypot(digest: str) -> Callable[[float, float], float]:
-    """:func:`auvbench.exact_hypot.cpython_hypot` compiled by numba (its helpers inlined): CPython's floats."""
+    """:func:`auvbench.exact_hypot.cpython_hypot` for numba, inlined where it is called (its helpers too):
+    CPython's floats."""
     import numba
 
     from auvbench import exact_hypot
@@ -302,7 +304,9 @@ def _compiled_hypot(digest: str) -> Callable[[float, float], float]:
         module_globals[name] = numba.njit(inline="always")(_clone(function, module_globals, name))
     compiled = numba.njit(cache=True)(_clone(exact_hypot.cpython_hypot, module_globals, f"cpython_hypot_{digest}"))
     module_globals["cpython_hypot"] = compiled  # its subnormal branch calls itself
-    return compiled
+    # What the step kernel calls: the same function inlined into it (1-4% of the single env's step; its subnormal
+    # branch still calls the compiled one above).
+    return numba.njit(inline="always")(_clone(exact_hypot.cpython_hypot, module_globals, f"cpython_hypot_in_{digest}"))
 
 
 _ENTRIES: dict[tuple, Callable[..., Any]] = {}
