@@ -591,11 +591,11 @@ class AUVVectorEnv(VectorEnv):
         if terms:
             info["reward_terms"] = terms
         if ended.any():  # only the rows that ended (the kernel keeps NaN in padded slots)
-            rows = ended[:, None]
+            rows = np.flatnonzero(ended)  # indices: cheaper than the mask for the few rows that end in a step
             minima = np.full_like(self.min_distances, np.nan)
             clearance = np.full_like(self.min_distances, np.nan)
-            np.copyto(minima, self.min_distances, where=rows)
-            np.subtract(self.min_distances, s["radius"], out=clearance, where=rows)
+            minima[rows] = self.min_distances[rows]
+            clearance[rows] = minima[rows] - s["radius"][rows]
             info["min_distance"], info["min_clearance"] = minima, clearance
             info["_min_distance"] = info["_min_clearance"] = ended
         return info
