@@ -1,14 +1,18 @@
 """Where the batched env's time goes at 1024 envs: the parts of one batch step, each timed alone in a tight loop
 (the best of 3 repeats), after 50 steps of uniformly random actions.
 
-The parts add up to about a whole step; ``benchmarks/cold_batch_rate.py`` times the real sequence with its cold
-autoresets. Run: ``python benchmarks/batch_step_parts.py [--env ID]``.
+Alone, each part runs with warm caches and a trained branch history; ``--in-sequence`` also times the same methods
+inside 250 real steps (each wrapped in a timer; nested calls are counted in their callers too), where they run
+colder. ``benchmarks/cold_batch_rate.py`` times the real sequence with its cold autoresets. Run: ``python
+benchmarks/batch_step_parts.py [--env ID] [--in-sequence]``.
 """
 
 from __future__ import annotations
 
 import argparse
+import time
 import timeit
+from collections import Counter
 
 import gymnasium as gym
 import numpy as np
@@ -28,6 +32,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--env", default="auvbench/RandomDynamicHard-v3")
     parser.add_argument("--num-envs", type=int, default=1024)
     parser.add_argument("--number", type=int, default=500)
+    parser.add_argument("--in-sequence", action="store_true", help="also time the parts inside real steps")
     args = parser.parse_args(argv)
     n = args.num_envs
     env = gym.make_vec(args.env, num_envs=n, vectorization_mode="vector_entry_point")
@@ -59,6 +64,32 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{args.env} x{n}")
     for name, function in parts.items():
         print(f"{name}: {_best_us(function, args.number):.1f} µs")
+    if args.in_sequence:
+        _in_sequence(env, rng, steps=250)
+
+
+def _in_sequence(env, rng: np.random.Generator, steps: int) -> None:
+    """The step's methods timed inside ``steps`` real steps of uniformly random actions (µs per step)."""
+    spent: Counter = Counter()
+    clock = time.perf_counter
+    for name in ("_applied_commands", "_advance_vehicle", "_move_obstacles", "_post_step_rows", "_sensor_noise",
+                 "_reset_envs", "_put_barrier_layouts", "_info"):  # fmt: skip
+        method = getattr(env, name)
+
+        def timed(*arguments, _method=method, _name=name, **keywords):
+            start = clock()
+            result = _method(*arguments, **keywords)
+            spent[_name] += clock() - start
+            return result
+
+        setattr(env, name, timed)
+    actions = [rng.uniform(-1.0, 1.0, (env.num_envs, 1)) for _ in range(steps)]
+    start = clock()
+    for action in actions:
+        env.step(action)
+    print(f"in sequence, {steps} steps: a step {(clock() - start) / steps * 1e6:.1f} µs")
+    for name, seconds in spent.most_common():
+        print(f"  {name}: {seconds / steps * 1e6:.1f} µs")
 
 
 if __name__ == "__main__":
