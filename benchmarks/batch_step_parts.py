@@ -1,10 +1,10 @@
 """Where the batched env's time goes at 1024 envs: the parts of one batch step, each timed alone in a tight loop
 (the best of 3 repeats), after 50 steps of uniformly random actions.
 
-Alone, each part runs with warm caches and a trained branch history; ``--in-sequence`` also times the same methods
-inside 250 real steps (each wrapped in a timer; nested calls are counted in their callers too), where they run
-colder. ``benchmarks/cold_batch_rate.py`` times the real sequence with its cold autoresets. Run: ``python
-benchmarks/batch_step_parts.py [--env ID] [--in-sequence]``.
+Alone, each part runs on the state after those steps (none of them moves the vehicles), with warm caches;
+``--in-sequence`` also times the same methods inside 250 real steps (each wrapped in a timer; nested calls are
+counted in their callers too). ``benchmarks/cold_batch_rate.py`` times the real sequence with its cold autoresets.
+Run: ``python benchmarks/batch_step_parts.py [--env ID] [--in-sequence]``.
 """
 
 from __future__ import annotations
@@ -47,9 +47,11 @@ def main(argv: list[str] | None = None) -> None:
     ended = np.zeros(n, dtype=bool)
     ended[reset_rows] = True
     parts = {
-        "whole step (env.step)": lambda: env.step(actions),
         "  applied commands (action delay, rudder failure)": lambda: env._applied_commands(commands),
-        "  dynamics (vectorised RK4 and its numpy around it)": lambda: env._advance_vehicle(commands),
+        # the dynamics without storing the result: repeated, _advance_vehicle would drive every vehicle away
+        "  dynamics (vectorised RK4 and its numpy around it)": lambda: env._step_dynamics(
+            env.vehicle, commands, env._static["current"], env.dt, env.substeps
+        ),
         "  obstacle motion": lambda: env._move_obstacles(),
         "  events, reward, observation of every row (with the sensor noise)": lambda: env._post_step_rows(
             rows, np.zeros((len(TERM_NAMES), n)), np.zeros(n)
@@ -61,7 +63,7 @@ def main(argv: list[str] | None = None) -> None:
         f"  info, {RESET_ROWS} rows ended": lambda: env._info(ended, {}),
         "  info, no row ended": lambda: env._info(np.zeros(n, dtype=bool), {}),
     }
-    print(f"{args.env} x{n}")
+    print(f"{args.env} x{n}; each part alone, on the state after 50 steps:")
     for name, function in parts.items():
         print(f"{name}: {_best_us(function, args.number):.1f} µs")
     if args.in_sequence:
