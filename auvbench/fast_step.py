@@ -235,10 +235,11 @@ def start_episode(step: LayoutStep, world: World, rng: np.random.Generator) -> n
     return step.observation.copy()
 
 
-def _record_events(world: World, step: LayoutStep, previous_target_distance: float | None) -> StepEvents:
+def _record_events(world: World, step: LayoutStep, previous_target_distance: float | None) -> tuple[StepEvents, bool]:
     """``world.events`` and ``world.min_distances`` from the kernel's outputs (``World._events``, SPEC §4: the
-    approach is zero at reset, where there is no previous target distance). Returns the events."""
-    collision, out_of_bounds, success, entered, _ = step.flags.tolist()  # inside one: the info reads events.unsafe
+    approach is zero at reset, where there is no previous target distance). Returns the events and whether the
+    vehicle is inside an unsafe zone (the kernel's flag, which the batched env's info reads too)."""
+    collision, out_of_bounds, success, entered, inside = step.flags.tolist()
     rho_t = step.target_distance.item()
     world.events = events = StepEvents(
         step.distances.tolist(),
@@ -251,7 +252,7 @@ def _record_events(world: World, step: LayoutStep, previous_target_distance: flo
         0.0 if previous_target_distance is None else previous_target_distance - rho_t,
     )
     world.min_distances = step.min_distances.tolist()
-    return events
+    return events, inside
 
 
 def _motion_constants(motion: Motion) -> tuple[float, float, float, float, float, float]:
@@ -324,7 +325,7 @@ def fused_step(
     # Events (World._events), reward terms (reward.reward_terms) and the observation, in the shared kernel.
     previous_target_distance = world.events.target_distance
     c.post_step(*c.arguments)
-    events = _record_events(world, c, previous_target_distance)
+    events, inside = _record_events(world, c, previous_target_distance)
     distances, unsafe, collision, success = events.distances, events.unsafe, events.collision, events.success
     out_of_bounds = events.out_of_bounds
     terms = dict(zip(TERM_NAMES, c.terms.tolist()))
@@ -340,7 +341,7 @@ def fused_step(
         "is_success": success and not collision,
         "collision": collision,
         "out_of_bounds": out_of_bounds,
-        "unsafe": True in unsafe,
+        "unsafe": inside,
         "reward_terms": terms,
         "layout_seed": layout_seed,
     }
