@@ -352,7 +352,16 @@ def compiled_layout_batch(parallel: bool = False) -> Callable[..., None]:
         return python_layout_batch
     import numba
 
-    module_globals, suffix = _clone_globals(barrier_layouts, parallel)
+    from auvbench import perception
+
+    # Named by a digest of the sources they come from (numba checks a cached function against its own file only,
+    # and the straight path calls perception.wrap_angle): an edit to either module compiles afresh.
+    modules = (barrier_layouts, perception, sys.modules[__name__])
+    digest = hashlib.sha1("".join(inspect.getsource(module) for module in modules).encode()).hexdigest()[:12]
+    module_globals, parallel_suffix = _clone_globals(barrier_layouts, parallel)
+    suffix = f"_{digest}{parallel_suffix}"
+    wrap = _clone(perception.wrap_angle, dict(vars(perception)), "wrap_angle" + suffix)
+    module_globals["wrap_angle"] = numba.njit(cache=True)(wrap)
     for name in ("_draw", "splitmix_uniform", "straight_path_y", "layout_kernel"):
         function = getattr(barrier_layouts, name)
         module_globals[name] = numba.njit(cache=True)(_clone(function, module_globals, name + suffix))

@@ -16,8 +16,23 @@ measured beyond it too, so the steps skip its bearing and slot."""
 
 
 def wrap_angle(angle: float) -> float:
-    """Wrap an angle in rad to [-pi, pi)."""
-    return (angle + math.pi) % TWO_PI - math.pi
+    """Wrap an angle in rad to [-pi, pi): ``(angle + pi) % 2 pi - pi``.
+
+    Where ``v = angle + pi`` lies in [-2 pi, 4 pi) the remainder is computed without the C library's ``fmod``, to
+    the same float: ``v`` itself in [0, 2 pi), ``v - 2 pi`` in [2 pi, 4 pi) (exact, by Sterbenz's lemma, as
+    ``fmod`` is) and ``v + 2 pi`` in (-2 pi, 0), Python's sign rule (``tests/test_perception.py`` compares both).
+    The compiled loops call it per step and per simulated step of a layout's straight path, where the ``fmod``
+    call was a fifth of that path's time."""
+    shifted = angle + math.pi
+    if 0.0 <= shifted < TWO_PI:
+        remainder = shifted + 0.0  # -0.0 % 2 pi is +0.0
+    elif TWO_PI <= shifted < 2.0 * TWO_PI:
+        remainder = shifted - TWO_PI
+    elif -TWO_PI < shifted < 0.0:
+        remainder = shifted + TWO_PI
+    else:
+        remainder = shifted % TWO_PI
+    return remainder - math.pi
 
 
 def relative_position(px: float, py: float, x: float, y: float, psi: float) -> tuple[float, float]:

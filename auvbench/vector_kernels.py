@@ -149,6 +149,8 @@ def post_step(
         collision = False
         nearest = -1
         nearest_surface = 0.0
+        bearing_of = -1  # the slot whose true bearing (Eq. 3, before noise) `bearing` holds
+        bearing = 0.0
         count = 0
         for j in range(n_slots):
             if not mask[i, j]:
@@ -194,6 +196,9 @@ def post_step(
                 rho = max(0.0, rho + noise[i, j, 0])
             if oracle or rho <= radius[i, j] + sensor_range[i]:  # Eq. 5 on the measured distance
                 alpha = math.atan2(y_r, x_r)
+                if j == nearest:  # kept for the obstacle term, which reads the nearest one's true bearing
+                    bearing_of = j
+                    bearing = alpha
                 if bearing_noisy[i]:
                     alpha = wrap_angle(alpha + noise[i, j, 1])
                 keys[i, count, 0] = triggered_distance(1.0, rho, radius[i, j], sensor_range[i]) / scale[i]  # Eq. 6, 8
@@ -216,9 +221,11 @@ def post_step(
         r_t = target_reward(k_t, rho_t / target_scale[i], psi, desired)
         r_o = 0.0
         if nearest >= 0:
-            dx = positions[i, nearest, 0] - x
-            dy = positions[i, nearest, 1] - y
-            alpha = math.atan2(-sin_psi * dx + cos_psi * dy, cos_psi * dx + sin_psi * dy)
+            alpha = bearing
+            if bearing_of != nearest:  # its measured distance was beyond its reach: not computed in the loop
+                dx = positions[i, nearest, 0] - x
+                dy = positions[i, nearest, 1] - y
+                alpha = math.atan2(-sin_psi * dx + cos_psi * dy, cos_psi * dx + sin_psi * dy)
             k_o = obstacle_gain(k_o1, k_o2, 1.0 if in_unsafe[i, nearest] else 0.0)
             r_o = obstacle_reward(k_o, normalised_distance(nearest_surface, sensor_range[i]), normalised_bearing(alpha))
         charged = entered if charge_once else inside

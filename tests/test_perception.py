@@ -2,7 +2,10 @@
 
 import math
 
+import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from auvbench import perception as pc
 
@@ -69,3 +72,42 @@ def test_wrap_angle_range(angle):
     assert -math.pi <= wrapped < math.pi
     assert math.isclose(math.cos(wrapped), math.cos(angle), abs_tol=1e-9)
     assert math.isclose(math.sin(wrapped), math.sin(angle), abs_tol=1e-9)
+
+
+def _wrap_by_modulo(angle: float) -> float:
+    """The formula :func:`auvbench.perception.wrap_angle` states, by Python's float modulo."""
+    return (angle + math.pi) % pc.TWO_PI - math.pi
+
+
+_WRAP_EDGES = [
+    0.0, -0.0, math.pi, -math.pi, pc.TWO_PI, -pc.TWO_PI, 3 * math.pi, -3 * math.pi, 5 * math.pi, -5 * math.pi,
+    *(math.nextafter(edge, toward) for edge in (math.pi, -math.pi, 3 * math.pi, -3 * math.pi)
+      for toward in (-math.inf, math.inf)),
+    1e-300, -1e-300, 5e-324, -5e-324, 1e300, -1e300, math.inf, -math.inf, math.nan,
+]  # fmt: skip
+
+
+def _same_float(a: float, b: float) -> bool:
+    return (math.isnan(a) and math.isnan(b)) or (a == b and math.copysign(1.0, a) == math.copysign(1.0, b))
+
+
+@pytest.mark.parametrize("angle", _WRAP_EDGES)
+def test_wrap_angle_is_its_modulo_formula_at_the_edges(angle):
+    """The branches that skip ``fmod`` give the modulo's float, its sign of zero included."""
+    assert _same_float(pc.wrap_angle(angle), _wrap_by_modulo(angle))
+
+
+@settings(max_examples=3000, deadline=None)
+@given(st.floats(allow_nan=True, allow_infinity=True) | st.floats(-20.0, 20.0))
+def test_wrap_angle_is_its_modulo_formula(angle):
+    assert _same_float(pc.wrap_angle(angle), _wrap_by_modulo(angle))
+
+
+def test_compiled_wrap_angle_is_its_modulo_formula():
+    """Compiled by numba (as the step and layout kernels call it), the same floats as Python's modulo."""
+    numba = pytest.importorskip("numba")
+    compiled = numba.njit(pc.wrap_angle)
+    rng = np.random.default_rng(0)
+    angles = [*_WRAP_EDGES, *rng.uniform(-20.0, 20.0, 20_000), *rng.uniform(-1e6, 1e6, 2_000)]
+    for angle in angles:
+        assert _same_float(compiled(angle), _wrap_by_modulo(angle)), angle

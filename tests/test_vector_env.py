@@ -10,7 +10,7 @@ import pytest
 from mirror_layout import mirror_scenario
 
 import auvbench
-from auvbench import vector_env, vector_kernels
+from auvbench import reward, vector_env, vector_kernels
 from auvbench.accel import KERNELS
 from auvbench.env import AUVEnv
 from auvbench.evaluate.rollout import run_episode
@@ -338,6 +338,27 @@ def test_an_obstacle_at_the_edge_of_its_reach_is_seen_as_the_single_env_sees_it(
     batch, _ = AUVVectorEnv(1, scenario).reset(seed=0)
     assert single[4:].tolist() == [1.0, 1.0]  # undetected
     assert batch[0].tobytes() == single.tobytes()
+
+
+def test_the_obstacle_term_of_a_nearest_obstacle_measured_beyond_its_reach(post_step_path):
+    """The obstacle term reads the nearest detected obstacle's true bearing, which the loop keeps from measuring it;
+    at the edge of its reach (centre distance 6.0 m: detected; body frame 6.000000000000001 m: not measured) the
+    kernel computes that bearing itself, and the term equals the reference's (reward.reward_terms)."""
+    px, py, psi = -4.74183031551439, 3.6762814444583403, 0.5388071011869591
+    spec = ScenarioSpec(
+        name="Edge", obstacles=(Obstacle((px, py), 1.5),), start=(0.0, 0.0, psi), target=(40.0, 0.0),
+        arena=Arena(-10.0, 50.0, -15.0, 15.0), sensor_range=4.5,
+    )  # fmt: skip
+    scenario = Scenario(name="Edge", version=0, description="test layout", fixed=spec)
+    single = AUVEnv(scenario)
+    single.reset(seed=0)
+    expected = reward.reward_terms(single.reward_config, single.world)["obstacle"]
+    batch = AUVVectorEnv(1, scenario)
+    batch.reset(seed=0)
+    terms = np.zeros((len(reward.TERM_NAMES), 1))
+    batch._post_step_rows(np.arange(1), terms, np.zeros(1))
+    assert expected != 0.0 and batch.detected[0, 0] and batch._observations[0, 4:].tolist() == [1.0, 1.0]
+    assert terms[reward.TERM_NAMES.index("obstacle"), 0] == pytest.approx(expected, rel=0, abs=1e-12)
 
 
 def test_step_arrays_name_the_kernel_arguments_in_order():

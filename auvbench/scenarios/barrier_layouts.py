@@ -37,6 +37,7 @@ from functools import cached_property
 
 import numpy as np
 
+from auvbench.perception import wrap_angle
 from auvbench.scenarios.spec import (
     Arena,
     Current,
@@ -258,7 +259,7 @@ def straight_path_y(
     for _ in range(2000):
         if x >= at_x:
             break
-        error = (math.atan2(target_y - y, target_x - x) - heading + math.pi) % (2.0 * math.pi) - math.pi
+        error = wrap_angle(math.atan2(target_y - y, target_x - x) - heading)
         heading += STRAIGHT_DT * STRAIGHT_TURN_RATE * max(-1.0, min(1.0, 3.0 * error))
         x += STRAIGHT_DT * (speed * math.cos(heading) + drift_x)
         y += STRAIGHT_DT * (speed * math.sin(heading) + drift_y)
