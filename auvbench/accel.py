@@ -274,10 +274,15 @@ def vector_kernel_functions(exact: bool = False, parallel: bool = False) -> dict
     module_globals, suffix = _clone_globals(vector_kernels, parallel)
     if exact:
         module_globals["hypot"] = _compiled_hypot(digest)
+    module_globals["generator_at"] = numba.njit(inline="always")(_unchecked_item)
     for name in names:
         clone = _clone(getattr(vector_kernels, name), module_globals, f"{name}_{digest}{suffix}")
         module_globals[name] = numba.njit(cache=True, parallel=parallel and name in _THREADED)(clone)
     return {name: module_globals[name] for name in KERNELS}
+
+
+def _unchecked_item(items: Any, index: int) -> Any:
+    return items.getitem_unchecked(index)
 
 
 def generator_list(generators: list[np.random.Generator]) -> Sequence[np.random.Generator]:

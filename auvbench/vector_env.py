@@ -213,6 +213,7 @@ class AUVVectorEnv(VectorEnv):
         # The kernel's: collision, out of bounds, success, entered an unsafe zone, inside one.
         self._flags = np.zeros((n, 5), dtype=bool)
         self._obstacle_count = np.zeros(n, dtype=np.int64)  # of each sub-env's layout (its true mask entries)
+        self._first_moving = np.zeros(n, dtype=np.int64)  # of each sub-env's layout: its first moving slot, or K
         self._make_views()
         self._observations = np.zeros((n, *self.single_observation_space.shape), dtype=np.float32)
         self.min_distances = np.full((n, k), _FAR)
@@ -364,6 +365,9 @@ class AUVVectorEnv(VectorEnv):
         self._pending[indices] = 0.0
         self._stuck[indices] = np.nan
         self._obstacle_count[indices] = self._static["mask"][indices].sum(axis=1)
+        moving = self._static["moving"][indices]  # the barrier layouts put their movers last
+        slots = moving.shape[1]
+        self._first_moving[indices] = np.where(moving.any(axis=1), moving.argmax(axis=1), slots) if slots else 0
         self.in_unsafe_zone[indices] = False
         self.min_distances[indices] = np.inf  # events and the first observation (into self._observations)
         self._post_step_rows(indices, np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs))
@@ -516,6 +520,7 @@ class AUVVectorEnv(VectorEnv):
             self.obstacle_positions,
             self.obstacle_velocities,
             moving,
+            self._first_moving,
             s["end_a"],
             s["unit"],
             s["length"],

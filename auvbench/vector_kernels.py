@@ -269,6 +269,7 @@ def move_obstacles(
     positions: np.ndarray,  # (N, K, 2) m, updated
     velocities: np.ndarray,  # (N, K, 2) m/s, updated
     moving: np.ndarray,  # (N, K)
+    first_moving: np.ndarray,  # (N,) each sub-env's first moving slot (K if none): the slots before it are skipped
     end_a: np.ndarray,  # (N, K, 2) m
     unit: np.ndarray,  # (N, K, 2) unit vector from end a to end b
     length: np.ndarray,  # (N, K) segment length, m
@@ -279,7 +280,7 @@ def move_obstacles(
     """``world.scripted_obstacle_velocity`` and ``World.move_obstacles`` for every moving obstacle."""
     n_envs, n_slots = moving.shape
     for i in prange(n_envs):
-        for j in range(n_slots):
+        for j in range(first_moving[i], n_slots):
             if not moving[i, j]:
                 continue
             px = positions[i, j, 0]
@@ -304,6 +305,12 @@ def move_obstacles(
             positions[i, j, 1] = py + vy * dt
 
 
+def generator_at(generators: Sequence[np.random.Generator], i: int) -> np.random.Generator:
+    """``generators[i]``; compiled, numba's typed ``List.getitem_unchecked`` (:func:`auvbench.accel.
+    vector_kernel_functions`: the bounds-checked index costs about 30 ns a call; ``i`` is a sub-env's index)."""
+    return generators[i]
+
+
 def sensor_noise(
     rows: np.ndarray,  # (R,) the sub-envs whose noise is drawn
     items: np.ndarray,  # (R,) measured items per row (obstacles, or sonar rays)
@@ -319,7 +326,7 @@ def sensor_noise(
     the values), so a sub-env's stream is the single env's draw for draw."""
     for r in prange(rows.shape[0]):  # each sub-env draws from its own generator: any thread count, the same values
         i = rows[r]
-        generator = generators[i]
+        generator = generator_at(generators, i)
         for j in range(out.shape[1]):
             range_noise = 0.0
             bearing_noise = 0.0
