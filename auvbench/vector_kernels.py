@@ -307,7 +307,8 @@ def move_obstacles(
 
 def generator_at(generators: Sequence[np.random.Generator], i: int) -> np.random.Generator:
     """``generators[i]``; compiled, numba's typed ``List.getitem_unchecked`` (:func:`auvbench.accel.
-    vector_kernel_functions`: the bounds-checked index costs about 30 ns a call; ``i`` is a sub-env's index)."""
+    vector_kernel_functions`; ``i`` is always a sub-env's index), which skips the bounds check and the status test
+    of the checked index: 6-16 µs less per batch step of 1024 noisy sub-envs (docs/speed.md)."""
     return generators[i]
 
 
