@@ -21,8 +21,8 @@ def wrap_angle(angle: float) -> float:
     Where ``v = angle + pi`` lies in [-2 pi, 4 pi) the remainder is computed without the C library's ``fmod``, to
     the same float: ``v`` itself in [0, 2 pi), ``v - 2 pi`` in [2 pi, 4 pi) (exact, by Sterbenz's lemma, as
     ``fmod`` is) and ``v + 2 pi`` in (-2 pi, 0), Python's sign rule (``tests/test_perception.py`` compares both).
-    The compiled loops call it per step and per simulated step of a layout's straight path, where the ``fmod``
-    call was a fifth of that path's time."""
+    The compiled loops call it per step, and per simulated step of a layout's straight path, where skipping
+    ``fmod`` took about a fifth off the layout kernel (docs/speed.md)."""
     shifted = angle + math.pi
     if 0.0 <= shifted < TWO_PI:
         remainder = shifted + 0.0  # -0.0 % 2 pi is +0.0
