@@ -325,15 +325,21 @@ def test_the_equivalence_tests_reach_every_branch_of_the_step(post_step_path):
     assert {name: reached[name] for name in expected if reached[name] == 0} == {}
 
 
-def test_an_obstacle_at_the_edge_of_its_reach_is_seen_as_the_single_env_sees_it(post_step_path):
-    """Centre distance 6.0 m (its reach), body-frame distance 6.000000000000001 m: the single env measures the body
-    frame (Eq. 1-2), so the slot is empty; the batch must measure it the same way."""
+def _edge_of_reach_scenario() -> Scenario:
+    """One 1.5 m obstacle at centre distance 6.0 m from the start (its reach: detected by the true distance) whose
+    body-frame distance is 6.000000000000001 m (so it is not measured)."""
     px, py, psi = -4.74183031551439, 3.6762814444583403, 0.5388071011869591
     spec = ScenarioSpec(
         name="Edge", obstacles=(Obstacle((px, py), 1.5),), start=(0.0, 0.0, psi), target=(40.0, 0.0),
         arena=Arena(-10.0, 50.0, -15.0, 15.0), sensor_range=4.5,
     )  # fmt: skip
-    scenario = Scenario(name="Edge", version=0, description="test layout", fixed=spec)
+    return Scenario(name="Edge", version=0, description="test layout", fixed=spec)
+
+
+def test_an_obstacle_at_the_edge_of_its_reach_is_seen_as_the_single_env_sees_it(post_step_path):
+    """Centre distance 6.0 m (its reach), body-frame distance 6.000000000000001 m: the single env measures the body
+    frame (Eq. 1-2), so the slot is empty; the batch must measure it the same way."""
+    scenario = _edge_of_reach_scenario()
     single, _ = AUVEnv(scenario).reset(seed=0)
     batch, _ = AUVVectorEnv(1, scenario).reset(seed=0)
     assert single[4:].tolist() == [1.0, 1.0]  # undetected
@@ -344,12 +350,7 @@ def test_the_obstacle_term_of_a_nearest_obstacle_measured_beyond_its_reach(post_
     """The obstacle term reads the nearest detected obstacle's true bearing, which the loop keeps from measuring it;
     at the edge of its reach (centre distance 6.0 m: detected; body frame 6.000000000000001 m: not measured) the
     kernel computes that bearing itself, and the term equals the reference's (reward.reward_terms)."""
-    px, py, psi = -4.74183031551439, 3.6762814444583403, 0.5388071011869591
-    spec = ScenarioSpec(
-        name="Edge", obstacles=(Obstacle((px, py), 1.5),), start=(0.0, 0.0, psi), target=(40.0, 0.0),
-        arena=Arena(-10.0, 50.0, -15.0, 15.0), sensor_range=4.5,
-    )  # fmt: skip
-    scenario = Scenario(name="Edge", version=0, description="test layout", fixed=spec)
+    scenario = _edge_of_reach_scenario()
     single = AUVEnv(scenario)
     single.reset(seed=0)
     expected = reward.reward_terms(single.reward_config, single.world)["obstacle"]
