@@ -14,7 +14,7 @@ from auvbench.accel import accelerate
 from auvbench.array_info import array_info, check_info_format
 from auvbench.dynamics import VehicleModel, get_model
 from auvbench.env_limits import check_env_kwargs
-from auvbench.fast_step import LayoutStep, fused_step, layout_step, load_state, start_episode
+from auvbench.fast_step import KernelWorld, LayoutStep, fused_step, layout_step, load_state, start_episode
 from auvbench.observations import EventTriggeredObservation, blind_out, make_observation
 from auvbench.reward import TERM_NAMES, RewardConfig, reward_terms, total_reward
 from auvbench.scenarios import (
@@ -158,8 +158,8 @@ class AUVEnv(gym.Env):
         self.observation_space = self.observation_type.space()
         self._blind = getattr(self.observation_type, "blind", False)
         self.action_space = gym.spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
-        self.world = World(self.layout, self.model)
         self._fast = self._fast_constants()
+        self.world = (World if self._fast is None else KernelWorld)(self.layout, self.model)
         self._load_world_into_step()
         self.layout_seed = 0
         self.trail: list[tuple[float, float]] = []
@@ -190,8 +190,11 @@ class AUVEnv(gym.Env):
         fused = self._fast is not None
         # A new layout, or a reward_config replaced since the step arrays were written, rewrites them.
         stale = self.layout is not self.world.layout or (fused and self._fast.reward is not self.reward_config)
-        # The fused step detects the reset's events with its kernel, with the first observation.
-        self.world = World(self.layout, self.model, detect_events=not fused)
+        # The fused step detects the reset's events with its kernel, with the first observation; the last episode's
+        # world takes its events from the arrays before they serve this one.
+        if fused:
+            self.world.settle()
+        self.world = (KernelWorld if fused else World)(self.layout, self.model, detect_events=not fused)
         if fused:
             if stale:
                 self._fast = self._fast_constants()

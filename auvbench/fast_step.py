@@ -25,7 +25,7 @@ import numpy as np
 
 from auvbench.accel import bound_kernel, direct_entry, vector_kernel_functions
 from auvbench.dynamics import VehicleModel, VehicleState
-from auvbench.reward import COEFFICIENT_NAMES, TERM_NAMES, RewardConfig, coefficient_vector, total_reward
+from auvbench.reward import COEFFICIENT_NAMES, TERM_NAMES, RewardConfig, coefficient_vector, named_terms, total_reward
 from auvbench.scenarios import Motion, ScenarioSpec
 from auvbench.vector_kernels import StepArrays
 from auvbench.world import END_TOLERANCE, StepEvents, World
@@ -220,7 +220,7 @@ def load_state(step: LayoutStep, world: World) -> None:
     step.min_distances[:] = world.min_distances
 
 
-def start_episode(step: LayoutStep, world: World, rng: np.random.Generator) -> np.ndarray:
+def start_episode(step: LayoutStep, world: KernelWorld, rng: np.random.Generator) -> np.ndarray:
     """An episode's start on ``world``, built with ``detect_events=False``: its events and running minima at reset
     (``World._events`` with no unsafe zone entered before and no approach: the same floats) and its first
     observation (``EventTriggeredObservation.observe``: the same floats and noise draws), from the step kernel run
@@ -231,28 +231,62 @@ def start_episode(step: LayoutStep, world: World, rng: np.random.Generator) -> n
     if step.range_noise_std or step.bearing_noise_std:
         _draw_noise(step, rng)
     step.post_step(*step.arguments)  # its reward terms are not paid: an episode's first step pays the first
-    _record_events(world, step, None)
+    world.defer(step, 0.0)  # no approach at reset, where there is no previous target distance
     return step.observation.copy()
 
 
-def _record_events(world: World, step: LayoutStep, previous_target_distance: float | None) -> tuple[StepEvents, bool]:
-    """``world.events`` and ``world.min_distances`` from the kernel's outputs (``World._events``, SPEC §4: the
-    approach is zero at reset, where there is no previous target distance). Returns the events and whether the
-    vehicle is inside an unsafe zone (the kernel's flag, which the batched env's info reads too)."""
-    collision, out_of_bounds, success, entered, inside = step.flags.tolist()
-    rho_t = step.target_distance.item()
-    world.events = events = StepEvents(
-        step.distances.tolist(),
-        collision,
-        out_of_bounds,
-        success,
-        step.in_unsafe.tolist(),
-        entered,
-        rho_t,
-        0.0 if previous_target_distance is None else previous_target_distance - rho_t,
-    )
-    world.min_distances = step.min_distances.tolist()
-    return events, inside
+class KernelWorld(World):
+    """The fused env's :class:`World`. After a run of the step kernel its ``events`` and ``min_distances`` (SPEC §4,
+    as ``World._events`` and ``World.update_events`` give them) are read from the kernel's arrays when first asked
+    for, not built at every step: the step's info is built from the arrays, and building both took about 0.35 µs of
+    a step. Read later, they are what the arrays held after that run: the env settles a world (:meth:`settle`)
+    before the arrays serve another episode, and a pickled world takes its values along."""
+
+    _source: LayoutStep | None = None  # the arrays of the kernel run whose events and minima are not yet built
+    _approach = 0.0  # that run's approach (rho_t before it less rho_t after it, m)
+
+    def defer(self, step: LayoutStep, approach: float) -> None:
+        """The kernel has just run on ``step``'s arrays: this world's events and minima are theirs now."""
+        self._source = step
+        self._approach = approach
+
+    def settle(self) -> None:
+        """Build the deferred events and minima from the arrays now (before the arrays change)."""
+        step = self._source
+        if step is None:
+            return
+        self._source = None
+        collision, out_of_bounds, success, entered, _ = step.flags.tolist()
+        distances, unsafe = step.distances.tolist(), step.in_unsafe.tolist()
+        target_distance = step.target_distance.item()
+        self._events = StepEvents(
+            distances, collision, out_of_bounds, success, unsafe, entered, target_distance, self._approach
+        )
+        self._min_distances = step.min_distances.tolist()
+
+    @property
+    def events(self) -> StepEvents:  # type: ignore[override]
+        self.settle()
+        return self._events
+
+    @events.setter
+    def events(self, value: StepEvents) -> None:
+        self.settle()
+        self._events = value
+
+    @property
+    def min_distances(self) -> list[float]:  # type: ignore[override]
+        self.settle()
+        return self._min_distances
+
+    @min_distances.setter
+    def min_distances(self, value: list[float]) -> None:
+        self.settle()
+        self._min_distances = value
+
+    def __getstate__(self) -> dict[str, Any]:
+        self.settle()
+        return self.__dict__.copy()
 
 
 def _motion_constants(motion: Motion) -> tuple[float, float, float, float, float, float]:
@@ -302,7 +336,7 @@ def _draw_noise(step: LayoutStep, rng: np.random.Generator) -> None:
 
 
 def fused_step(
-    world: World, command_rad: float, step: LayoutStep, layout_seed: int, rng: np.random.Generator
+    world: KernelWorld, command_rad: float, step: LayoutStep, layout_seed: int, rng: np.random.Generator
 ) -> tuple[np.ndarray, float, bool, dict[str, Any]]:
     """Advance ``world`` one step under the rudder command (rad); returns (observation, reward, terminated,
     info) as ``AUVEnv.step`` builds them from the reference functions. ``rng`` draws the sensor noise (per
@@ -322,22 +356,22 @@ def fused_step(
     world.steps += 1
     if c.range_noise_std or c.bearing_noise_std:
         _draw_noise(c, rng)
-    # Events (World._events), reward terms (reward.reward_terms) and the observation, in the shared kernel.
-    previous_target_distance = world.events.target_distance
+    # Events (World._events), reward terms (reward.reward_terms) and the observation, in the shared kernel; the
+    # kernel's arrays hold the episode's state (rho_t and E_r of the last step, the running minima).
+    previous_target_distance = c.target_distance.item()
     c.post_step(*c.arguments)
-    events, inside = _record_events(world, c, previous_target_distance)
-    distances, unsafe, collision, success = events.distances, events.unsafe, events.collision, events.success
-    out_of_bounds = events.out_of_bounds
-    terms = dict(zip(TERM_NAMES, c.terms.tolist()))
+    world.defer(c, previous_target_distance - c.target_distance.item())
+    collision, out_of_bounds, success, _, inside = c.flags.tolist()
+    terms = named_terms(c.terms.tolist())
     info = {  # env.step_info: plain Python values (numpy arrays would cost about 2 µs a step)
         "position": (vehicle[0], vehicle[1]),
         "heading": vehicle[2],
         "speed": hypot(vehicle[3], vehicle[4]),
         "rudder": vehicle[6],
         "obstacle_positions": list(world.obstacle_positions),
-        "obstacle_distances": list(distances),
+        "obstacle_distances": c.distances.tolist(),
         "detected": c.detected.tolist(),
-        "in_unsafe_zone": list(unsafe),
+        "in_unsafe_zone": c.in_unsafe.tolist(),
         "is_success": success and not collision,
         "collision": collision,
         "out_of_bounds": out_of_bounds,

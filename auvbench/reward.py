@@ -7,6 +7,7 @@ equation is one function; :class:`RewardConfig` holds the coefficients and the n
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, fields
 from typing import TYPE_CHECKING, Any
 
@@ -153,6 +154,18 @@ TERM_NAMES = ("target", "obstacle", "unsafe", "collision", "out_of_bounds", "suc
 """The names of the reward terms, in the order of :func:`reward_terms` (the ``reset`` info gives each as 0.0, so
 every info carries the same keys). ``progress`` comes last: with ``k_p = 0`` it adds 0.0 to Eq. 16's sum, which
 leaves every earlier reward's float unchanged."""
+
+
+def _named_terms_function(names: tuple[str, ...]) -> Callable[[Sequence[float]], dict[str, float]]:
+    """``values -> {names[0]: values[0], names[1]: values[1], ...}``, generated from ``names`` as one dict display
+    (as ``collections.namedtuple`` generates its methods): half the time of ``dict(zip(names, values))`` for the
+    seven terms, which the single env's step builds at every step."""
+    display = ", ".join(f"{name!r}: values[{index}]" for index, name in enumerate(names))
+    return eval(f"lambda values: {{{display}}}")  # a display of this module's constant names: no outside input
+
+
+named_terms = _named_terms_function(TERM_NAMES)
+"""The terms ``values`` (in :data:`TERM_NAMES`' order) as the dict :func:`reward_terms` returns."""
 
 
 COEFFICIENT_NAMES = (

@@ -160,6 +160,27 @@ def test_a_copy_taken_mid_episode_steps_on_like_the_original(copy_env):
         assert_same_info(a[4], b[4], f"step {t}")
 
 
+@pytest.mark.parametrize("keep", ["reference", "deepcopy"])
+def test_a_world_kept_past_its_episode_keeps_its_last_events(keep):
+    """The fused env's world builds its events and running minima from the kernel's arrays when first read: one
+    kept unread while the env resets into another layout (whose episode then writes those arrays), or deep-copied
+    unread, still gives its own episode's last events and minima, as the reference world does."""
+    import copy
+
+    fast, reference = _make("auvbench/RandomStatic-v3"), _reference_env("auvbench/RandomStatic-v3")
+    actions = np.random.default_rng(5).uniform(-1.0, 1.0, (12, 1)).astype(np.float32)
+    fast.reset(seed=5)
+    reference.reset(seed=5)
+    for action in actions:
+        assert not fast.step(action)[2] and not reference.step(action)[2]
+    kept = fast.unwrapped.world if keep == "reference" else copy.deepcopy(fast.unwrapped.world)
+    assert kept._source is not None or keep == "deepcopy"  # still deferred when kept
+    fast.reset(seed=6)
+    fast.step(actions[0])
+    assert kept.events == reference.unwrapped.world.events
+    assert kept.min_distances == reference.unwrapped.world.min_distances
+
+
 def test_a_new_layout_takes_the_reward_config_the_env_holds_then():
     """The step arrays a new layout takes over from the last one do not keep its reward coefficients: after
     ``env.reward_config`` is replaced, the next layout's fused step pays what the reference terms give."""

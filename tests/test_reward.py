@@ -174,3 +174,12 @@ def test_a_coefficient_that_could_make_a_return_infinite_is_refused(value):
     with pytest.raises(ValueError, match=r"^reward coefficient collision_penalty must be finite and at most 1e\+06"):
         RewardConfig(collision_penalty=value)
     assert RewardConfig(collision_penalty=-1e6).collision_penalty == -1e6
+
+
+def test_named_terms_is_the_dict_of_the_names_and_values_in_order():
+    from auvbench.reward import TERM_NAMES, named_terms
+
+    values = [0.5 * index - 1.0 for index in range(len(TERM_NAMES))]
+    terms = named_terms(values)
+    assert list(terms.items()) == list(zip(TERM_NAMES, values))
+    assert all(type(value) is float for value in terms.values())
