@@ -238,9 +238,10 @@ def start_episode(step: LayoutStep, world: KernelWorld, rng: np.random.Generator
 class KernelWorld(World):
     """The fused env's :class:`World`. After a run of the step kernel its ``events`` and ``min_distances`` (SPEC §4,
     as ``World._events`` and ``World.update_events`` give them) are read from the kernel's arrays when first asked
-    for, not built at every step: the step's info is built from the arrays, and building both took about 0.35 µs of
-    a step. Read later, they are what the arrays held after that run: the env settles a world (:meth:`settle`)
-    before the arrays serve another episode, and a pickled world takes its values along."""
+    for, not built at every step: nothing in a step reads them, and the step's info is built from the arrays
+    (docs/speed.md: with ``reward.named_terms``, row 1 fell from 1.04-1.06x to 0.91-0.92x Pendulum's time). Read
+    later, they are what the arrays held after that run: the env settles a world (:meth:`settle`) before the
+    arrays serve another episode, and a pickled world takes its values along."""
 
     _source: LayoutStep | None = None  # the arrays of the kernel run whose events and minima are not yet built
     _approach = 0.0  # that run's approach (rho_t before it less rho_t after it, m)
