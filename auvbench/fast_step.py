@@ -260,30 +260,30 @@ class KernelWorld(World):
         collision, out_of_bounds, success, entered, _ = step.flags.tolist()
         distances, unsafe = step.distances.tolist(), step.in_unsafe.tolist()
         target_distance = step.target_distance.item()
-        self._events = StepEvents(
+        self._settled_events = StepEvents(
             distances, collision, out_of_bounds, success, unsafe, entered, target_distance, self._approach
         )
-        self._min_distances = step.min_distances.tolist()
+        self._settled_minima = step.min_distances.tolist()
 
     @property
     def events(self) -> StepEvents:  # type: ignore[override]
         self.settle()
-        return self._events
+        return self._settled_events
 
     @events.setter
     def events(self, value: StepEvents) -> None:
         self.settle()
-        self._events = value
+        self._settled_events = value
 
     @property
     def min_distances(self) -> list[float]:  # type: ignore[override]
         self.settle()
-        return self._min_distances
+        return self._settled_minima
 
     @min_distances.setter
     def min_distances(self, value: list[float]) -> None:
         self.settle()
-        self._min_distances = value
+        self._settled_minima = value
 
     def __getstate__(self) -> dict[str, Any]:
         self.settle()

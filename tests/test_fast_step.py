@@ -181,6 +181,25 @@ def test_a_world_kept_past_its_episode_keeps_its_last_events(keep):
     assert kept.min_distances == reference.unwrapped.world.min_distances
 
 
+@pytest.mark.parametrize("which", ["the env's", "a deep copy"])
+def test_the_reference_world_step_runs_on_the_fused_env_s_world(which):
+    """``World.step`` (the reference step, public for the multi-agent view) runs on the fused env's world and its
+    copies as on the reference env's world: the deferred events do not hide ``World._events``."""
+    import copy
+
+    fast, reference = _make("auvbench/DynamicObstacle-v0"), _reference_env("auvbench/DynamicObstacle-v0")
+    fast.reset(seed=3)
+    reference.reset(seed=3)
+    for action in np.full((5, 1), 0.4, dtype=np.float32):
+        fast.step(action)
+        reference.step(action)
+    world = fast.unwrapped.world if which == "the env's" else copy.deepcopy(fast.unwrapped.world)
+    for command in (0.1, -0.2, 0.05):
+        assert world.step(command) == reference.unwrapped.world.step(command)
+    assert world.vehicle == reference.unwrapped.world.vehicle
+    assert world.min_distances == reference.unwrapped.world.min_distances
+
+
 def test_a_new_layout_takes_the_reward_config_the_env_holds_then():
     """The step arrays a new layout takes over from the last one do not keep its reward coefficients: after
     ``env.reward_config`` is replaced, the next layout's fused step pays what the reference terms give."""
