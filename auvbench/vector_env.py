@@ -55,7 +55,7 @@ from auvbench.dynamics import VehicleModel
 from auvbench.env import AUVEnv
 from auvbench.metrics import EpisodeRecord
 from auvbench.observations import EventTriggeredObservation, OracleObservation, SonarObservation, blind_out
-from auvbench.reward import TERM_NAMES, coefficient_vector
+from auvbench.reward import TERM_NAMES, coefficient_vector, named_terms
 from auvbench.scenarios import TEST_SEEDS, TRAIN_SEEDS, ScenarioSpec, checked_layout_seed
 from auvbench.scenarios.barrier_layouts import BarrierLayoutConfig, draw_arrays
 from auvbench.vector_kernels import StepArrays
@@ -417,7 +417,7 @@ class AUVVectorEnv(VectorEnv):
         self.steps += 1
         term_rows, rewards = np.zeros((len(TERM_NAMES), self.num_envs)), np.zeros(self.num_envs)
         self._post_step_rows(np.flatnonzero(active), term_rows, rewards)
-        terms = dict(zip(TERM_NAMES, term_rows))
+        terms = named_terms(term_rows)  # each term's row of the (terms, envs) array
         terminated = self.collision | self.success | self.out_of_bounds
         truncated = self.steps >= self.max_episode_steps
         ended = terminated | truncated
