@@ -159,7 +159,8 @@ leaves every earlier reward's float unchanged."""
 def _named_terms_function(names: tuple[str, ...]) -> Callable[[Sequence[float]], dict[str, float]]:
     """``values -> {names[0]: values[0], names[1]: values[1], ...}``, generated from ``names`` as one dict display
     (as ``collections.namedtuple`` generates its methods): faster than ``dict(zip(names, values))``, which the single
-    env's step built at every step (about 0.05x of row 1 of docs/speed.md); the batched env builds its terms with it too."""
+    env's step built at every step (about 0.05x of row 1 of docs/speed.md). The batched env builds its terms with
+    it too."""
     display = ", ".join(f"{name!r}: values[{index}]" for index, name in enumerate(names))
     return eval(f"lambda values: {{{display}}}")  # a display of this module's constant names: no outside input
 
